@@ -1,0 +1,73 @@
+/**
+ * @file recovery.h
+ * @brief Recovery time after a fault, in frames, from a per-frame error series.
+ *
+ * Given a fault window [t0, t1] and a per-frame error e_k at stamps t_k (the project uses the
+ * local drift of rpe.h, a relative error that returns to normal once the estimator recovers;
+ * an absolute error would keep the drift accumulated during the fault):
+ *  - pre-fault envelope: over the last `pre_window_frames` finite errors with t_k < t0,
+ *    envelope = mean + max(k_sigma * std, min_margin) (population std);
+ *  - the first post-fault frame p is the first with t_k > t1;
+ *  - recovery = q - p for the first q >= p such that e_q .. e_{q+hold_frames-1} are all finite
+ *    and <= envelope (hold_frames frames in total, q included);
+ *  - -1 when no such q exists (including a series that ends before the hold is complete).
+ * Fewer than `min_pre_frames` pre-fault errors make the envelope undefined: an error result.
+ */
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace eval {
+
+/// A fault window [t0, t1] [s], ground-truth clock.
+struct FaultWindow {
+  double t0 = 0.0;
+  double t1 = 0.0;
+};
+
+/// Options of recoveryFrames().
+struct RecoveryOptions {
+  int pre_window_frames = 50;   ///< frames before t0 forming the envelope (>= 1)
+  int min_pre_frames = 5;       ///< fewer finite pre-fault errors: envelope undefined (>= 2)
+  double k_sigma = 3.0;         ///< envelope = mean + k_sigma * std (>= 0)
+  double min_margin = 0.0;      ///< lower bound of the margin above the mean (units of e)
+  int hold_frames = 10;         ///< frames the error must stay inside (>= 1)
+
+  /// Empty when usable, otherwise what is wrong.
+  std::string validate() const;
+};
+
+/// Result for one fault window.
+struct RecoveryResult {
+  bool ok = false;
+  std::string error;
+  int recovery_frames = -1;     ///< frames after t1 until back inside (-1: never)
+  double envelope = 0.0;        ///< mean + margin of the pre-fault error
+  double pre_mean = 0.0;
+  double pre_std = 0.0;
+  std::size_t pre_frames = 0;   ///< finite pre-fault errors used
+  std::size_t post_frames = 0;  ///< frames after t1 in the series
+};
+
+/**
+ * Recovery frames for `fault`. `stamps` increasing, one per error (errors may be NaN: ignored
+ * before the fault, "outside" after it). Errors: size mismatch, unsorted stamps, invalid
+ * window (t1 < t0 or non-finite), invalid options, too few pre-fault frames.
+ */
+RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vector<double>& errors,
+                              const FaultWindow& fault,
+                              const RecoveryOptions& options = RecoveryOptions());
+
+/**
+ * Parse "t0:t1,t0:t1" into windows; false (with `error`) on a malformed entry or t1 < t0.
+ */
+bool parseFaultWindows(const std::string& text, std::vector<FaultWindow>* windows,
+                       std::string* error);
+
+}  // namespace eval
+}  // namespace core
+}  // namespace dynamic_fusion_slam
