@@ -1,0 +1,34 @@
+/**
+ * @file fusion_parameters.h
+ * @brief The fusion nodelet's static parameters (topics are remapped, frames and the
+ * estimator are rosparams), loaded and validated in one place.
+ */
+#pragma once
+
+#include "dynamic_fusion_slam/core/fusion/dead_reckoning.h"
+
+#include <ros/node_handle.h>
+
+#include <string>
+
+namespace dynamic_fusion_slam {
+
+struct FusionNodeletOptions {
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_link";
+  std::string estimator = "dead_reckoning";   ///< the estimator to run
+  core::DeadReckoningOptions dead_reckoning;
+  std::string odom_sensor_id = "wheel_odom";  ///< sensor id given to odom_in
+  bool use_odom_in = true;
+  bool publish_tf = true;
+  double status_rate = 10.0;                  ///< [Hz] sensor_weights / sensor_health
+  int path_max_poses = 20000;
+  double path_min_spacing = 0.05;             ///< [m] between poses kept on `path`
+  std::string trajectory_file = "/tmp/dynamic_fusion_slam_trajectory.tum";
+};
+
+/// Reads every parameter from @p pnh; returns an empty string when valid, else what is wrong.
+std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& out);
+
+}  // namespace dynamic_fusion_slam

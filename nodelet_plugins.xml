@@ -1,0 +1,10 @@
+<library path="lib/libdynamic_fusion_slam_ros">
+  <class name="dynamic_fusion_slam/FusionNodelet" type="dynamic_fusion_slam::FusionNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Fuses IMU, front-end measurements and odometry into odometry, path and TF.</description>
+  </class>
+  <class name="dynamic_fusion_slam/InputMonitorNodelet" type="dynamic_fusion_slam::InputMonitorNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Checks every input topic (rate, type, frame, stamps) and reports it on /diagnostics.</description>
+  </class>
+</library>

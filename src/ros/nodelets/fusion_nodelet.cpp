@@ -1,0 +1,302 @@
+/**
+ * @file fusion_nodelet.cpp
+ * @brief Thin ROS shell around a core::Estimator: IMU, front-end measurements and external
+ * odometry in; odometry, path, TF, sensor weights/health and /diagnostics out.
+ */
+#include "dynamic_fusion_slam/core/eval/tum_io.h"
+#include "dynamic_fusion_slam/core/fusion/dead_reckoning.h"
+#include "dynamic_fusion_slam/ros/conversions.h"
+#include "dynamic_fusion_slam/ros/fusion_parameters.h"
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/update_functions.h>
+#include <dynamic_fusion_slam/FusionConfig.h>
+#include <dynamic_fusion_slam/SaveMap.h>
+#include <dynamic_fusion_slam/SaveTrajectory.h>
+#include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Path.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <boost/make_shared.hpp>
+
+#include <map>
+#include <memory>
+#include <mutex>
+
+namespace dynamic_fusion_slam {
+
+class FusionNodelet : public nodelet::Nodelet {
+ public:
+  FusionNodelet() = default;
+
+ private:
+  void onInit() override;
+  void imuCb(const sensor_msgs::Imu::ConstPtr& msg);
+  void measurementCb(const dynamic_fusion_slam::SensorMeasurement::ConstPtr& msg);
+  void odomCb(const nav_msgs::Odometry::ConstPtr& msg);
+  void reconfigureCb(dynamic_fusion_slam::FusionConfig& config, uint32_t level);
+  void statusTimerCb(const ros::TimerEvent&);
+  bool saveTrajectoryCb(SaveTrajectory::Request& req, SaveTrajectory::Response& res);
+  bool saveMapCb(SaveMap::Request& req, SaveMap::Response& res);
+  void publishState(const ros::Time& stamp);
+  bool imuRotation(const std::string& frame, Eigen::Matrix3d& R);
+  void reject(const std::string& key, const std::string& why);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+
+  FusionNodeletOptions options_;
+  std::unique_ptr<core::Estimator> estimator_;
+  std::mutex mutex_;  // estimator and path: data callbacks vs timer and services
+
+  ros::Subscriber imu_sub_, meas_sub_, odom_sub_;
+  ros::Publisher odom_pub_, path_pub_, weights_pub_, health_pub_;
+  ros::ServiceServer save_traj_srv_, save_map_srv_;
+  ros::Timer status_timer_;
+  std::unique_ptr<dynamic_reconfigure::Server<dynamic_fusion_slam::FusionConfig>> reconfigure_;
+  dynamic_fusion_slam::FusionConfig config_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<diagnostic_updater::FrequencyStatus> odom_freq_;
+  double odom_freq_min_ = 1.0, odom_freq_max_ = 1000.0;
+
+  std::map<std::string, Eigen::Matrix3d> imu_rotations_;
+  nav_msgs::Odometry::ConstPtr last_odom_;
+  core::Trajectory trajectory_;
+  nav_msgs::Path path_;
+  std::map<std::string, std::string> rejections_;  // diagnostics key -> last reason
+  std::map<std::string, int> rejection_counts_;
+};
+
+void FusionNodelet::onInit() {
+  ros::NodeHandle& nh = getNodeHandle();
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+  updater_->setHardwareID("dynamic_fusion_slam_fusion");
+  const std::string err = loadFusionOptions(pnh, options_);
+  if (!err.empty()) {
+    NODELET_FATAL("fusion: invalid parameters, not starting: %s", err.c_str());
+    updater_->add("parameters", [err](diagnostic_updater::DiagnosticStatusWrapper& s) {
+      s.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "invalid parameters: " + err);
+    });
+    return;
+  }
+  estimator_ = std::make_unique<core::DeadReckoning>(options_.dead_reckoning);
+
+  tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+  tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+
+  odom_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 50);
+  path_pub_ = nh.advertise<nav_msgs::Path>("path", 1, true);
+  weights_pub_ = nh.advertise<dynamic_fusion_slam::SensorWeights>("sensor_weights", 10);
+  health_pub_ = nh.advertise<dynamic_fusion_slam::SensorHealth>("sensor_health", 10);
+  save_traj_srv_ = pnh.advertiseService("save_trajectory", &FusionNodelet::saveTrajectoryCb, this);
+  save_map_srv_ = pnh.advertiseService("save_map", &FusionNodelet::saveMapCb, this);
+
+  reconfigure_ = std::make_unique<dynamic_reconfigure::Server<dynamic_fusion_slam::FusionConfig>>(pnh);
+  reconfigure_->setCallback(boost::bind(&FusionNodelet::reconfigureCb, this, boost::placeholders::_1,
+                                        boost::placeholders::_2));
+
+  odom_freq_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
+      diagnostic_updater::FrequencyStatusParam(&odom_freq_min_, &odom_freq_max_, 0.1, 10),
+      "odometry rate");
+  updater_->add(*odom_freq_);
+  updater_->add("fusion", this, &FusionNodelet::diagnose);
+
+  path_.header.frame_id = options_.map_frame;
+  imu_sub_ = nh.subscribe("imu/data", 400, &FusionNodelet::imuCb, this);
+  meas_sub_ = nh.subscribe("measurements", 100, &FusionNodelet::measurementCb, this);
+  if (options_.use_odom_in) odom_sub_ = nh.subscribe("odom_in", 100, &FusionNodelet::odomCb, this);
+  status_timer_ = pnh.createTimer(ros::Duration(1.0 / options_.status_rate),
+                                  &FusionNodelet::statusTimerCb, this);
+  NODELET_INFO("fusion: estimator %s, frames %s -> %s -> %s", estimator_->name().c_str(),
+               options_.map_frame.c_str(), options_.odom_frame.c_str(), options_.base_frame.c_str());
+}
+
+void FusionNodelet::reject(const std::string& key, const std::string& why) {
+  rejections_[key] = why;
+  ++rejection_counts_[key];
+  NODELET_WARN_THROTTLE(5.0, "fusion: %s (dropped)", why.c_str());
+}
+
+bool FusionNodelet::imuRotation(const std::string& frame, Eigen::Matrix3d& R) {
+  if (frame.empty() || frame == options_.base_frame) {
+    R.setIdentity();
+    return true;
+  }
+  auto it = imu_rotations_.find(frame);
+  if (it != imu_rotations_.end()) {
+    R = it->second;
+    return true;
+  }
+  try {
+    const auto tf = tf_buffer_->lookupTransform(options_.base_frame, frame, ros::Time(0));
+    R = conversions::fromMsg(tf.transform).linear();
+    imu_rotations_[frame] = R;
+    return true;
+  } catch (const tf2::TransformException& e) {
+    reject("imu_frame", "no transform " + options_.base_frame + " <- " + frame + ": " + e.what());
+    return false;
+  }
+}
+
+void FusionNodelet::imuCb(const sensor_msgs::Imu::ConstPtr& msg) {
+  Eigen::Matrix3d R;
+  if (!imuRotation(msg->header.frame_id, R)) return;
+  core::ImuSample s = conversions::fromMsg(*msg);
+  s.gyro = R * s.gyro;
+  s.accel = R * s.accel;  // lever-arm terms neglected (small for rigid rigs near base_link)
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string why;
+  if (!estimator_->addImu(s, &why)) {
+    reject("imu_input", why);
+    return;
+  }
+  publishState(msg->header.stamp);
+}
+
+void FusionNodelet::measurementCb(const dynamic_fusion_slam::SensorMeasurement::ConstPtr& msg) {
+  const core::SensorMeasurement m = conversions::fromMsg(*msg);
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string why;
+  if (!estimator_->addMeasurement(m, &why)) {
+    reject(m.sensor_id + "_input", why);
+    return;
+  }
+  publishState(msg->header.stamp);
+}
+
+void FusionNodelet::odomCb(const nav_msgs::Odometry::ConstPtr& msg) {
+  if (!last_odom_) {
+    last_odom_ = msg;
+    return;
+  }
+  if (msg->header.stamp <= last_odom_->header.stamp) {
+    reject(options_.odom_sensor_id + "_timestamp", "odom_in stamp not increasing");
+    return;
+  }
+  const core::SensorMeasurement m =
+      conversions::relativeFromOdometry(*last_odom_, *msg, options_.odom_sensor_id);
+  last_odom_ = msg;
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string why;
+  if (!estimator_->addMeasurement(m, &why)) {
+    reject(options_.odom_sensor_id + "_input", why);
+    return;
+  }
+  publishState(msg->header.stamp);
+}
+
+void FusionNodelet::publishState(const ros::Time& stamp) {
+  if (!estimator_->hasState()) return;
+  const core::NavState s = estimator_->state();
+  if (!s.pose.matrix().allFinite()) return;  // never publish a NaN
+  auto odom = boost::make_shared<nav_msgs::Odometry>(conversions::toOdometryMsg(
+      s, estimator_->poseCovariance(), options_.odom_frame, options_.base_frame));
+  odom->header.stamp = stamp;
+  if (trajectory_.empty() || s.t > trajectory_.back().t) trajectory_.push_back({s.t, s.pose});
+  if (options_.publish_tf) {
+    geometry_msgs::TransformStamped odom_base;
+    odom_base.header = odom->header;
+    odom_base.child_frame_id = options_.base_frame;
+    odom_base.transform = conversions::toTransformMsg(s.pose);
+    geometry_msgs::TransformStamped map_odom;
+    map_odom.header.stamp = stamp;
+    map_odom.header.frame_id = options_.map_frame;
+    map_odom.child_frame_id = options_.odom_frame;
+    map_odom.transform.rotation.w = 1.0;  // no loop closure yet: map and odom coincide
+    tf_broadcaster_->sendTransform({map_odom, odom_base});
+  }
+  const bool far_enough =
+      path_.poses.empty() ||
+      (s.pose.translation() - Eigen::Vector3d(path_.poses.back().pose.position.x,
+                                              path_.poses.back().pose.position.y,
+                                              path_.poses.back().pose.position.z))
+              .norm() >= options_.path_min_spacing;
+  if (far_enough) {
+    geometry_msgs::PoseStamped p;
+    p.header.stamp = stamp;
+    p.header.frame_id = options_.map_frame;
+    p.pose = odom->pose.pose;
+    path_.poses.push_back(p);
+    if (static_cast<int>(path_.poses.size()) > options_.path_max_poses) {
+      path_.poses.erase(path_.poses.begin(), path_.poses.begin() + path_.poses.size() / 2);
+    }
+  }
+  odom_pub_.publish(odom);
+  odom_freq_->tick();
+}
+
+void FusionNodelet::statusTimerCb(const ros::TimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const core::FusionStatus st = estimator_->status();
+  if (weights_pub_.getNumSubscribers() > 0) {
+    weights_pub_.publish(boost::make_shared<SensorWeights>(
+        conversions::toWeightsMsg(st, options_.base_frame)));
+  }
+  if (health_pub_.getNumSubscribers() > 0) {
+    health_pub_.publish(
+        boost::make_shared<SensorHealth>(conversions::toHealthMsg(st, options_.base_frame)));
+  }
+  if (path_pub_.getNumSubscribers() > 0 && !path_.poses.empty()) {
+    path_.header.stamp = path_.poses.back().header.stamp;
+    path_pub_.publish(boost::make_shared<nav_msgs::Path>(path_));
+  }
+  updater_->update();
+}
+
+void FusionNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  const core::FusionStatus st = estimator_->status();
+  stat.summary(diagnostic_msgs::DiagnosticStatus::OK, estimator_->hasState() ? "tracking" : "initialising");
+  stat.add("estimator", estimator_->name());
+  stat.add("mode", core::fusionModeName(st.mode));
+  for (const auto& s : st.sensors) {
+    stat.addf(s.sensor_id + "_weight", "%.3f", s.weight);
+    stat.add(s.sensor_id + "_state", core::sensorStateName(s.state));
+    stat.addf(s.sensor_id + "_accepted", "%d", s.accepted);
+    stat.addf(s.sensor_id + "_rejected", "%d", s.rejected);
+  }
+  for (const auto& r : rejections_) {
+    stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "inputs dropped");
+    stat.add(r.first, std::to_string(rejection_counts_[r.first]) + " dropped, last: " + r.second);
+  }
+}
+
+void FusionNodelet::reconfigureCb(dynamic_fusion_slam::FusionConfig& config, uint32_t) {
+  // Clean the values the way the core expects them; the adaptive estimator takes them over.
+  if (config.gamma_min > config.gamma_max) std::swap(config.gamma_min, config.gamma_max);
+  config.gamma = std::min(std::max(config.gamma, config.gamma_min), config.gamma_max);
+  if (config.failed_threshold < config.degraded_threshold) {
+    config.failed_threshold = config.degraded_threshold;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  config_ = config;
+}
+
+bool FusionNodelet::saveTrajectoryCb(SaveTrajectory::Request& req, SaveTrajectory::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const std::string path = req.path.empty() ? options_.trajectory_file : req.path;
+  std::string error;
+  res.success = core::eval::writeTumFile(path, trajectory_, &error,
+                                         "dynamic_fusion_slam " + estimator_->name());
+  res.poses = static_cast<int>(trajectory_.size());
+  res.message = res.success ? "wrote " + path : error;
+  return true;
+}
+
+bool FusionNodelet::saveMapCb(SaveMap::Request&, SaveMap::Response& res) {
+  res.success = false;
+  res.message = "no map: the mapping module is not part of this build yet";
+  return true;
+}
+
+}  // namespace dynamic_fusion_slam
+
+PLUGINLIB_EXPORT_CLASS(dynamic_fusion_slam::FusionNodelet, nodelet::Nodelet)
