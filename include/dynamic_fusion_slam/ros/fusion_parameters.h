@@ -5,7 +5,7 @@
  */
 #pragma once
 
-#include "dynamic_fusion_slam/core/fusion/dead_reckoning.h"
+#include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
 
 #include <ros/node_handle.h>
 
@@ -17,8 +17,7 @@ struct FusionNodeletOptions {
   std::string map_frame = "map";
   std::string odom_frame = "odom";
   std::string base_frame = "base_link";
-  std::string estimator = "dead_reckoning";   ///< the estimator to run
-  core::DeadReckoningOptions dead_reckoning;
+  core::EstimatorOptions estimator;           ///< which estimator runs, and its options
   std::string odom_sensor_id = "wheel_odom";  ///< sensor id given to odom_in
   bool use_odom_in = true;
   bool publish_tf = true;

@@ -4,7 +4,6 @@
  * odometry in; odometry, path, TF, sensor weights/health and /diagnostics out.
  */
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
-#include "dynamic_fusion_slam/core/fusion/dead_reckoning.h"
 #include "dynamic_fusion_slam/ros/conversions.h"
 #include "dynamic_fusion_slam/ros/fusion_parameters.h"
 
@@ -87,7 +86,7 @@ void FusionNodelet::onInit() {
     });
     return;
   }
-  estimator_ = std::make_unique<core::DeadReckoning>(options_.dead_reckoning);
+  estimator_ = core::makeEstimator(options_.estimator);
 
   tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);

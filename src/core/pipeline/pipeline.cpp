@@ -1,0 +1,83 @@
+#include "dynamic_fusion_slam/core/pipeline/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace dynamic_fusion_slam {
+namespace core {
+
+LatencySummary summarise(const std::vector<LatencyRecord>& records) {
+  LatencySummary s;
+  std::vector<double> ms;
+  for (const auto& r : records) ms.push_back(r.milliseconds);
+  s.count = ms.size();
+  if (ms.empty()) return s;
+  std::sort(ms.begin(), ms.end());
+  double sum = 0.0;
+  for (double v : ms) sum += v;
+  s.mean = sum / static_cast<double>(ms.size());
+  const auto at = [&ms](double q) {
+    const double pos = q * static_cast<double>(ms.size() - 1);
+    const std::size_t i = static_cast<std::size_t>(pos);
+    const std::size_t j = std::min(i + 1, ms.size() - 1);
+    return ms[i] + (pos - static_cast<double>(i)) * (ms[j] - ms[i]);
+  };
+  s.median = at(0.5);
+  s.p99 = at(0.99);
+  s.max = ms.back();
+  return s;
+}
+
+Pipeline::Pipeline(std::unique_ptr<Estimator> estimator) : estimator_(std::move(estimator)) {}
+
+void Pipeline::record() {
+  if (!estimator_->hasState()) return;
+  const NavState s = estimator_->state();
+  if (!trajectory_.empty() && !(s.t > trajectory_.back().t)) return;
+  trajectory_.push_back({s.t, s.pose});
+}
+
+void Pipeline::addImu(const ImuSample& sample) {
+  std::string why;
+  if (!estimator_->addImu(sample, &why)) {
+    rejections_.push_back(why);
+    return;
+  }
+  record();
+}
+
+void Pipeline::addMeasurement(const SensorMeasurement& m) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string why;
+  const bool ok = estimator_->addMeasurement(m, &why);
+  const auto t1 = std::chrono::steady_clock::now();
+  latencies_.push_back({m.t_end, m.sensor_id,
+                        std::chrono::duration<double, std::milli>(t1 - t0).count(), ok});
+  if (!ok) {
+    rejections_.push_back(why);
+    return;
+  }
+  record();
+  status_log_.push_back(estimator_->status());
+}
+
+void Pipeline::writeStatusCsv(std::ostream& out) const {
+  out << "t,sensor_id,weight,score,state,health,mode\n";
+  for (const auto& st : status_log_) {
+    for (const auto& s : st.sensors) {
+      out << std::fixed << st.t << ',' << s.sensor_id << ',' << s.weight << ',' << s.score << ','
+          << sensorStateName(s.state) << ',' << s.health << ',' << fusionModeName(st.mode) << '\n';
+    }
+  }
+}
+
+void Pipeline::writeLatencyCsv(std::ostream& out) const {
+  out << "t,sensor_id,ms,accepted\n";
+  for (const auto& r : latencies_) {
+    out << std::fixed << r.t << ',' << r.sensor_id << ',' << r.milliseconds << ','
+        << (r.accepted ? 1 : 0) << '\n';
+  }
+}
+
+}  // namespace core
+}  // namespace dynamic_fusion_slam

@@ -1,0 +1,107 @@
+/**
+ * @file offline_runner.cpp
+ * @brief Runs the estimator on a bag as fast as the computation allows, through the same
+ * core objects as the nodelets, and writes the TUM trajectory, per-frame latencies and the
+ * weights/health log.
+ *
+ *   offline_runner --bag in.bag --out /tmp/run [--estimator dead_reckoning]
+ *                  [--source imu|odometry|imu_odometry] [--no-odom] [--duration S]
+ *
+ * writes /tmp/run.tum, /tmp/run_latency.csv and /tmp/run_status.csv.
+ */
+#include "dynamic_fusion_slam/core/eval/tum_io.h"
+#include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
+#include "dynamic_fusion_slam/core/pipeline/pipeline.h"
+#include "dynamic_fusion_slam/ros/bag_input.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+namespace dfs = dynamic_fusion_slam;
+
+namespace {
+void usage() {
+  std::cerr << "usage: offline_runner --bag FILE --out PREFIX [--estimator NAME]\n"
+               "         [--source imu|odometry|imu_odometry] [--sensor ID] [--no-odom]\n"
+               "         [--imu-topic T] [--odom-topic T] [--start S] [--duration S]\n";
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string bag, out;
+  dfs::core::EstimatorOptions est;
+  dfs::BagInputOptions in;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has = i + 1 < argc;
+    if (a == "--bag" && has) bag = argv[++i];
+    else if (a == "--out" && has) out = argv[++i];
+    else if (a == "--estimator" && has) est.name = argv[++i];
+    else if (a == "--source" && has) {
+      if (!dfs::core::parseDeadReckoningSource(argv[++i], est.dead_reckoning.source)) {
+        std::cerr << "unknown --source " << argv[i] << "\n";
+        return 2;
+      }
+    } else if (a == "--sensor" && has) est.dead_reckoning.odometry_sensor = argv[++i];
+    else if (a == "--no-odom") in.use_odom = false;
+    else if (a == "--imu-topic" && has) in.imu_topic = argv[++i];
+    else if (a == "--odom-topic" && has) in.odom_topic = argv[++i];
+    else if (a == "--start" && has) in.start = std::atof(argv[++i]);
+    else if (a == "--duration" && has) in.duration = std::atof(argv[++i]);
+    else {
+      usage();
+      return 2;
+    }
+  }
+  if (bag.empty() || out.empty()) {
+    usage();
+    return 2;
+  }
+  const std::string err = est.validate();
+  if (!err.empty()) {
+    std::cerr << "invalid estimator options: " << err << "\n";
+    return 2;
+  }
+  dfs::core::Pipeline pipeline(dfs::core::makeEstimator(est));
+  dfs::BagInputSinks sinks;
+  sinks.imu = [&pipeline](const dfs::core::ImuSample& s) { pipeline.addImu(s); };
+  sinks.measurement = [&pipeline](const dfs::core::SensorMeasurement& m) {
+    pipeline.addMeasurement(m);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  dfs::BagInputStats stats;
+  try {
+    stats = dfs::playBag(bag, in, sinks);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::string werr;
+  if (!dfs::core::eval::writeTumFile(out + ".tum", pipeline.trajectory(), &werr,
+                                     "offline_runner " + pipeline.estimator().name())) {
+    std::cerr << werr << "\n";
+    return 1;
+  }
+  std::ofstream lat(out + "_latency.csv");
+  pipeline.writeLatencyCsv(lat);
+  std::ofstream st(out + "_status.csv");
+  pipeline.writeStatusCsv(st);
+
+  const auto ls = dfs::core::summarise(pipeline.latencies());
+  std::printf("estimator        %s\n", pipeline.estimator().name().c_str());
+  std::printf("inputs           imu %ld, odometry %ld, measurements %ld\n", stats.imu, stats.odom,
+              stats.measurements);
+  for (const auto& d : stats.dropped) std::printf("dropped          %s: %ld\n", d.first.c_str(), d.second);
+  std::printf("refused          %zu\n", pipeline.rejections().size());
+  std::printf("poses            %zu -> %s.tum\n", pipeline.trajectory().size(), out.c_str());
+  std::printf("latency [ms]     median %.4f  p99 %.4f  max %.4f over %zu frames\n", ls.median,
+              ls.p99, ls.max, ls.count);
+  std::printf("wall time [s]    %.3f\n", wall);
+  return pipeline.trajectory().empty() ? 1 : 0;
+}
