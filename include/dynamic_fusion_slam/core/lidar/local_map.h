@@ -1,0 +1,97 @@
+/**
+ * @file local_map.h
+ * @brief The registration target: edge and planar feature clouds with kd-trees
+ * (FeatureMap), and a sliding window of keyframes that feeds it (LocalMap).
+ *
+ * Choice of PCL kd-trees (pcl::KdTreeFLANN) over MRPT point maps (mrpt::maps::CSimplePointsMap):
+ *  - the whole front-end already works on pcl::PointCloud (voxel filter, the registered scan
+ *    and the local map go out as PointCloud2 via pcl_conversions without a copy per field),
+ *    so a PCL tree indexes the cloud we have; an MRPT map would need a copy into its own SoA
+ *    float vectors on every rebuild;
+ *  - KdTreeFLANN gives k-nearest queries with squared distances on a const object, safe to
+ *    call from the registration; CSimplePointsMap builds its nanoflann index lazily inside
+ *    const queries (mutable cache), which is a hidden write and rebuilds after any insert;
+ *  - the map is rebuilt from the window anyway (bounded memory, no incremental insert needed),
+ *    so MRPT's insertion-oriented features (insertion options, likelihood models) are unused.
+ * Frames: the map is in the local odometry frame ("odom"); keyframe poses are T_odom_lidar.
+ */
+#pragma once
+
+#include "dynamic_fusion_slam/core/lidar/lidar_types.h"
+#include "dynamic_fusion_slam/core/types.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+
+#include <deque>
+#include <memory>
+#include <string>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace lidar {
+
+/// Edge and planar clouds of a target with their kd-trees (immutable once built).
+class FeatureMap {
+ public:
+  FeatureMap();
+  /// Builds the trees over @p edges and @p planes (copied by pointer; not modified later).
+  void build(Cloud::ConstPtr edges, Cloud::ConstPtr planes);
+  bool empty() const { return planes_->empty() && edges_->empty(); }
+  const Cloud& edges() const { return *edges_; }
+  const Cloud& planes() const { return *planes_; }
+  Cloud::ConstPtr edgesPtr() const { return edges_; }
+  Cloud::ConstPtr planesPtr() const { return planes_; }
+  /// k nearest edge / planar points of @p p; returns the number found.
+  int nearestEdges(const PointT& p, int k, std::vector<int>* idx, std::vector<float>* d2) const;
+  int nearestPlanes(const PointT& p, int k, std::vector<int>* idx, std::vector<float>* d2) const;
+
+ private:
+  Cloud::ConstPtr edges_, planes_;
+  pcl::KdTreeFLANN<PointT> edge_tree_, plane_tree_;
+};
+
+/// Tunables of the sliding-window map.
+struct LocalMapOptions {
+  double keyframe_distance = 1.0;   ///< [m] new keyframe after this translation
+  double keyframe_angle_deg = 10.0; ///< [deg] or after this rotation
+  int max_keyframes = 12;           ///< window length (bounds memory)
+  double edge_voxel = 0.2;          ///< [m] voxel of the edge map
+  double plane_voxel = 0.4;         ///< [m] voxel of the planar map
+  std::size_t max_points = 150000;  ///< hard cap on map points (edges + planes)
+  std::string validate() const;     ///< empty when valid
+};
+
+/// Sliding window of keyframes (features in the odom frame) and the FeatureMap built from it.
+class LocalMap {
+ public:
+  explicit LocalMap(const LocalMapOptions& opt = LocalMapOptions());
+  void setOptions(const LocalMapOptions& opt) { opt_ = opt; }
+  void reset();
+  bool empty() const { return keyframes_.empty(); }
+  std::size_t keyframeCount() const { return keyframes_.size(); }
+  /// True when @p T_odom_lidar is far enough from the last keyframe (or there is none).
+  bool needsKeyframe(const Pose3& T_odom_lidar) const;
+  /**
+   * Adds the features @p body (LiDAR frame) seen at @p T_odom_lidar, drops the oldest keyframe
+   * beyond max_keyframes and rebuilds the map. Non-finite poses or points are refused (false).
+   */
+  bool addKeyframe(const Pose3& T_odom_lidar, const FeatureSet& body);
+  const FeatureMap& map() const { return *map_; }
+  /// The current map clouds in the odom frame (for visualisation; shared, do not modify).
+  Cloud::ConstPtr edgeCloud() const { return map_->edgesPtr(); }
+  Cloud::ConstPtr planeCloud() const { return map_->planesPtr(); }
+
+ private:
+  struct Keyframe {
+    Pose3 T_odom_lidar;
+    Cloud::Ptr edges, planes;  // odom frame
+  };
+  void rebuild();
+  LocalMapOptions opt_;
+  std::deque<Keyframe> keyframes_;
+  std::shared_ptr<FeatureMap> map_;
+};
+
+}  // namespace lidar
+}  // namespace core
+}  // namespace dynamic_fusion_slam

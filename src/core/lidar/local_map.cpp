@@ -1,0 +1,106 @@
+#include "dynamic_fusion_slam/core/lidar/local_map.h"
+
+#include "dynamic_fusion_slam/core/imu/strapdown.h"
+#include "dynamic_fusion_slam/core/lidar/preprocessing.h"
+
+#include <pcl/common/transforms.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace lidar {
+
+FeatureMap::FeatureMap() : edges_(new Cloud), planes_(new Cloud) {}
+
+void FeatureMap::build(Cloud::ConstPtr edges, Cloud::ConstPtr planes) {
+  edges_ = edges ? edges : Cloud::ConstPtr(new Cloud);
+  planes_ = planes ? planes : Cloud::ConstPtr(new Cloud);
+  if (!edges_->empty()) edge_tree_.setInputCloud(edges_);
+  if (!planes_->empty()) plane_tree_.setInputCloud(planes_);
+}
+
+int FeatureMap::nearestEdges(const PointT& p, int k, std::vector<int>* idx, std::vector<float>* d2) const {
+  if (static_cast<int>(edges_->size()) < k) return 0;
+  return edge_tree_.nearestKSearch(p, k, *idx, *d2);
+}
+
+int FeatureMap::nearestPlanes(const PointT& p, int k, std::vector<int>* idx, std::vector<float>* d2) const {
+  if (static_cast<int>(planes_->size()) < k) return 0;
+  return plane_tree_.nearestKSearch(p, k, *idx, *d2);
+}
+
+std::string LocalMapOptions::validate() const {
+  std::ostringstream s;
+  if (!(keyframe_distance > 0.0)) s << "keyframe_distance must be > 0; ";
+  if (!(keyframe_angle_deg > 0.0)) s << "keyframe_angle_deg must be > 0; ";
+  if (max_keyframes < 1 || max_keyframes > 1000) s << "max_keyframes must be in [1, 1000]; ";
+  if (!(edge_voxel >= 0.0) || !(plane_voxel >= 0.0)) s << "voxel sizes must be >= 0; ";
+  if (max_points < 100) s << "max_points must be >= 100; ";
+  return s.str();
+}
+
+LocalMap::LocalMap(const LocalMapOptions& opt) : opt_(opt), map_(std::make_shared<FeatureMap>()) {}
+
+void LocalMap::reset() {
+  keyframes_.clear();
+  map_ = std::make_shared<FeatureMap>();
+}
+
+bool LocalMap::needsKeyframe(const Pose3& T) const {
+  if (keyframes_.empty()) return true;
+  const Pose3 d = keyframes_.back().T_odom_lidar.inverse() * T;
+  return d.translation().norm() > opt_.keyframe_distance ||
+         logSO3(d.linear()).norm() > opt_.keyframe_angle_deg * M_PI / 180.0;
+}
+
+bool LocalMap::addKeyframe(const Pose3& T, const FeatureSet& body) {
+  if (!T.matrix().allFinite() || !body.edges || !body.planes) return false;
+  auto finite = [](const Cloud& c) {
+    for (const auto& p : c) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return false;
+    }
+    return true;
+  };
+  if (!finite(*body.edges) || !finite(*body.planes) || body.planes->empty()) return false;
+  Keyframe kf;
+  kf.T_odom_lidar = T;
+  kf.edges.reset(new Cloud);
+  kf.planes.reset(new Cloud);
+  const Eigen::Affine3f Tf(T.matrix().cast<float>());
+  pcl::transformPointCloud(*body.edges, *kf.edges, Tf);
+  pcl::transformPointCloud(*body.planes, *kf.planes, Tf);
+  keyframes_.push_back(kf);
+  while (static_cast<int>(keyframes_.size()) > opt_.max_keyframes) keyframes_.pop_front();
+  rebuild();
+  return true;
+}
+
+void LocalMap::rebuild() {
+  Cloud all_e, all_p;
+  for (const auto& kf : keyframes_) {
+    all_e += *kf.edges;
+    all_p += *kf.planes;
+  }
+  Cloud::Ptr e = voxelDownsample(all_e, opt_.edge_voxel);
+  Cloud::Ptr p = voxelDownsample(all_p, opt_.plane_voxel);
+  // Hard cap: keep an even subsample when the voxels still leave too many points.
+  auto cap = [](Cloud::Ptr& c, std::size_t n) {
+    if (c->size() <= n || n == 0) return;
+    Cloud::Ptr s(new Cloud);
+    const double stride = static_cast<double>(c->size()) / static_cast<double>(n);
+    for (std::size_t i = 0; i < n; ++i) s->push_back((*c)[static_cast<std::size_t>(i * stride)]);
+    c = s;
+  };
+  const std::size_t max_e = opt_.max_points / 5;
+  cap(e, max_e);
+  cap(p, opt_.max_points - e->size());
+  auto m = std::make_shared<FeatureMap>();
+  m->build(e, p);
+  map_ = m;
+}
+
+}  // namespace lidar
+}  // namespace core
+}  // namespace dynamic_fusion_slam

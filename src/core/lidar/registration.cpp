@@ -1,0 +1,288 @@
+#include "dynamic_fusion_slam/core/lidar/registration.h"
+
+#include "dynamic_fusion_slam/core/imu/strapdown.h"
+#include "dynamic_fusion_slam/core/lidar/preprocessing.h"
+
+#include <ceres/ceres.h>
+#include <ceres/manifold.h>
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace lidar {
+
+namespace {
+
+/// Signed point-to-plane distance n.(R p + t) + d.
+struct PlaneResidual {
+  PlaneResidual(const Vec3& p, const Vec3& n, double d) : p_(p), n_(n), d_(d) {}
+  template <typename T>
+  bool operator()(const T* q, const T* t, T* r) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> Q(q);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> tt(t);
+    const Eigen::Matrix<T, 3, 1> w = Q * p_.cast<T>() + tt;
+    r[0] = n_.cast<T>().dot(w) + T(d_);
+    return true;
+  }
+  Vec3 p_, n_;
+  double d_;
+};
+
+/// Point-to-line distance as the 3-vector (R p + t - a) x u.
+struct LineResidual {
+  LineResidual(const Vec3& p, const Vec3& a, const Vec3& u) : p_(p), a_(a), u_(u) {}
+  template <typename T>
+  bool operator()(const T* q, const T* t, T* r) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> Q(q);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> tt(t);
+    const Eigen::Matrix<T, 3, 1> w = Q * p_.cast<T>() + tt - a_.cast<T>();
+    const Eigen::Matrix<T, 3, 1> c = w.cross(u_.cast<T>());
+    r[0] = c(0);
+    r[1] = c(1);
+    r[2] = c(2);
+    return true;
+  }
+  Vec3 p_, a_, u_;
+};
+
+struct Correspondence {
+  bool plane = true;
+  Vec3 p = Vec3::Zero();       // source point
+  Vec3 n_or_u = Vec3::UnitZ(); // plane normal or line direction
+  Vec3 a = Vec3::Zero();       // point on the line
+  double d = 0.0;
+};
+
+Vec3 residualOf(const Correspondence& c, const Pose3& T) {
+  const Vec3 q = T * c.p;
+  if (c.plane) return Vec3(c.n_or_u.dot(q) + c.d, 0, 0);
+  return (q - c.a).cross(c.n_or_u);
+}
+
+void findCorrespondences(const FeatureSet& src, const FeatureMap& map, const Pose3& T,
+                         const RegistrationOptions& opt, std::vector<Correspondence>* out, int* n_edge,
+                         int* n_plane) {
+  out->clear();
+  *n_edge = *n_plane = 0;
+  std::vector<int> idx;
+  std::vector<float> d2;
+  const float max_d2 = static_cast<float>(opt.max_correspondence_distance * opt.max_correspondence_distance);
+  const Eigen::Affine3f Tf(T.matrix().cast<float>());
+  auto query = [&](const PointT& p) {
+    PointT q;
+    q.getVector3fMap() = Tf * p.getVector3fMap();
+    return q;
+  };
+  if (opt.use_edges) {
+    for (const auto& p : *src.edges) {
+      const PointT q = query(p);
+      if (map.nearestEdges(q, opt.knn, &idx, &d2) < opt.knn || d2.back() > max_d2) continue;
+      const LineFit f = fitLine(map.edges(), idx, opt.fit);
+      if (!f.ok) continue;
+      Correspondence c;
+      c.plane = false;
+      c.p = p.getVector3fMap().cast<double>();
+      c.n_or_u = f.direction;
+      c.a = f.point;
+      if (residualOf(c, T).norm() > opt.max_point_to_plane) continue;
+      out->push_back(c);
+      ++*n_edge;
+    }
+  }
+  for (const auto& p : *src.planes) {
+    const PointT q = query(p);
+    if (map.nearestPlanes(q, opt.knn, &idx, &d2) < opt.knn || d2.back() > max_d2) continue;
+    const PlaneFit f = fitPlane(map.planes(), idx, opt.fit);
+    if (!f.ok) continue;
+    Correspondence c;
+    c.plane = true;
+    c.p = p.getVector3fMap().cast<double>();
+    c.n_or_u = f.normal;
+    c.d = f.d;
+    if (std::abs(residualOf(c, T)(0)) > opt.max_point_to_plane) continue;
+    out->push_back(c);
+    ++*n_plane;
+  }
+}
+
+/// Gauss-Newton Hessian J^T W J w.r.t. the right perturbation (d_trans, d_rot) at T.
+Mat6 hessianAt(const std::vector<Correspondence>& cs, const Pose3& T, const ceres::LossFunction& loss,
+               double* weighted_sq, double* dof, double* sq_sum) {
+  Mat6 H = Mat6::Zero();
+  *weighted_sq = *dof = *sq_sum = 0.0;
+  const Mat3 R = T.linear();
+  for (const auto& c : cs) {
+    const Vec3 r = residualOf(c, T);
+    const double s = r.squaredNorm();
+    double rho[3];
+    loss.Evaluate(s, rho);
+    const double w = rho[1];
+    Eigen::Matrix<double, 3, 6> dq;  // d(R p + t) / d(dt, dtheta)
+    dq.leftCols<3>() = R;
+    dq.rightCols<3>() = -R * skew(c.p);
+    if (c.plane) {
+      const Eigen::Matrix<double, 1, 6> J = c.n_or_u.transpose() * dq;
+      H += w * J.transpose() * J;
+      *dof += 1.0;
+    } else {
+      const Eigen::Matrix<double, 3, 6> J = -skew(c.n_or_u) * dq;
+      H += w * J.transpose() * J;
+      *dof += 2.0;
+    }
+    *weighted_sq += w * s;
+    *sq_sum += s;
+  }
+  return H;
+}
+
+}  // namespace
+
+std::string RegistrationOptions::validate() const {
+  std::ostringstream s;
+  if (max_iterations < 1 || solver_iterations < 1) s << "iteration counts must be >= 1; ";
+  if (knn < 3 || knn > 20) s << "knn must be in [3, 20]; ";
+  if (!(max_correspondence_distance > 0.0)) s << "max_correspondence_distance must be > 0; ";
+  if (!(max_point_to_plane > 0.0)) s << "max_point_to_plane must be > 0; ";
+  if (!(loss_scale > 0.0)) s << "loss_scale must be > 0; ";
+  if (!(inlier_distance > 0.0)) s << "inlier_distance must be > 0; ";
+  if (min_correspondences < 6) s << "min_correspondences must be >= 6; ";
+  if (!(fit.plane_eigen_ratio > 0.0 && fit.plane_eigen_ratio < 1.0)) s << "plane_eigen_ratio in (0,1); ";
+  if (!(fit.line_eigen_ratio > 1.0)) s << "line_eigen_ratio must be > 1; ";
+  s << degeneracy.validate();
+  return s.str();
+}
+
+RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& target, const Pose3& initial,
+                                    const RegistrationOptions& opt) {
+  RegistrationResult res;
+  res.T_target_source = initial;
+  const std::size_t n_src = (opt.use_edges ? source.edges->size() : 0) + source.planes->size();
+  res.source_features = static_cast<int>(n_src);
+  if (!initial.matrix().allFinite()) {
+    res.reason = "non-finite initial guess";
+    return res;
+  }
+  if (target.empty()) {
+    res.reason = "empty target map";
+    return res;
+  }
+  if (static_cast<int>(n_src) < opt.min_correspondences) {
+    res.reason = "too few source features";
+    return res;
+  }
+  // Length scale for the rotation: RMS range of the source points.
+  double r2 = 0.0;
+  for (const auto& p : *source.planes) r2 += p.getVector3fMap().cast<double>().squaredNorm();
+  for (const auto& p : *source.edges) r2 += p.getVector3fMap().cast<double>().squaredNorm();
+  const double L = std::sqrt(r2 / std::max<double>(1.0, source.planes->size() + source.edges->size()));
+
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (opt.loss == RobustLoss::Cauchy) {
+    loss.reset(new ceres::CauchyLoss(opt.loss_scale));
+  } else {
+    loss.reset(new ceres::HuberLoss(opt.loss_scale));
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = opt.solver_iterations;
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  so.num_threads = 1;
+
+  std::vector<Correspondence> cs;
+  Pose3 T = initial;
+  Mat6 H = Mat6::Zero();
+  double wsq = 0, dof = 0, sq = 0;
+  for (int it = 0; it < opt.max_iterations; ++it) {
+    int ne = 0, np = 0;
+    findCorrespondences(source, target, T, opt, &cs, &ne, &np);
+    res.edge_correspondences = ne;
+    res.plane_correspondences = np;
+    res.iterations = it + 1;
+    if (static_cast<int>(cs.size()) < opt.min_correspondences) {
+      std::ostringstream s;
+      s << "too few correspondences (" << cs.size() << " < " << opt.min_correspondences << ")";
+      res.reason = s.str();
+      res.T_target_source = initial;
+      return res;
+    }
+    Eigen::Quaterniond q(T.linear());
+    q.normalize();
+    double qv[4] = {q.x(), q.y(), q.z(), q.w()};
+    double tv[3] = {T.translation().x(), T.translation().y(), T.translation().z()};
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    problem.AddParameterBlock(qv, 4, new ceres::EigenQuaternionManifold);
+    problem.AddParameterBlock(tv, 3);
+    for (const auto& c : cs) {
+      if (c.plane) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlaneResidual, 1, 4, 3>(
+                                     new PlaneResidual(c.p, c.n_or_u, c.d)),
+                                 loss.get(), qv, tv);
+      } else {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LineResidual, 3, 4, 3>(
+                                     new LineResidual(c.p, c.a, c.n_or_u)),
+                                 loss.get(), qv, tv);
+      }
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    Pose3 Tn = Pose3::Identity();
+    Tn.linear() = Eigen::Quaterniond(qv[3], qv[0], qv[1], qv[2]).normalized().toRotationMatrix();
+    Tn.translation() = Vec3(tv[0], tv[1], tv[2]);
+    if (!Tn.matrix().allFinite()) {
+      res.reason = "non-finite solution";
+      res.T_target_source = initial;
+      return res;
+    }
+    H = hessianAt(cs, Tn, *loss, &wsq, &dof, &sq);
+    res.analysis = analyseHessian(H, L, opt.degeneracy);
+    if (res.analysis.degenerate_count > 0) {
+      // Solution remapping: keep the initial guess along the degenerate directions.
+      Vec6 delta;
+      delta.head<3>() = initial.linear().transpose() * (Tn.translation() - initial.translation());
+      delta.tail<3>() = logSO3(initial.linear().transpose() * Tn.linear());
+      const Vec6 kept = res.analysis.projector * delta;
+      Tn.linear() = initial.linear() * expSO3(kept.tail<3>());
+      Tn.translation() = initial.translation() + initial.linear() * kept.head<3>();
+      H = hessianAt(cs, Tn, *loss, &wsq, &dof, &sq);
+    }
+    const Pose3 step = T.inverse() * Tn;
+    T = Tn;
+    if (it > 0 && step.translation().norm() < opt.convergence_translation &&
+        logSO3(step.linear()).norm() < opt.convergence_rotation) {
+      break;
+    }
+  }
+  res.analysis = analyseHessian(H, L, opt.degeneracy);
+  const double sigma = std::sqrt(wsq / std::max(1.0, dof - 6.0));
+  res.covariance = covarianceFromHessian(res.analysis, sigma, opt.degeneracy);
+  res.residual_rms = std::sqrt(sq / std::max<double>(1.0, cs.size()));
+  int inliers = 0;
+  for (const auto& c : cs) {
+    if (residualOf(c, T).norm() < opt.inlier_distance) ++inliers;
+  }
+  res.inlier_ratio = n_src > 0 ? static_cast<double>(inliers) / static_cast<double>(n_src) : 0.0;
+  res.T_target_source = T;
+  res.ok = true;
+  return res;
+}
+
+RegistrationResult registerClouds(const Cloud& source, const Cloud& target, const Pose3& initial,
+                                  const RegistrationOptions& opt, double source_voxel, double target_voxel) {
+  FeatureSet src;
+  src.planes = voxelDownsample(source, source_voxel);
+  FeatureMap map;
+  map.build(Cloud::Ptr(new Cloud), voxelDownsample(target, target_voxel));
+  RegistrationOptions o = opt;
+  o.use_edges = false;
+  return registerFeatures(src, map, initial, o);
+}
+
+}  // namespace lidar
+}  // namespace core
+}  // namespace dynamic_fusion_slam
