@@ -1,0 +1,54 @@
+/**
+ * @file camera_renderer.h
+ * @brief Ray-cast pinhole camera: textured, lit grey images and optical-axis depth.
+ *
+ * The camera frame is an optical frame (z forward, x right, y down); pixel (u, v) looks
+ * along ((u - cx)/fx, (v - cy)/fy, 1). Rendering is tiled (16x16 px): each tile queries the
+ * world BVH with its frustum once, sorts the candidates by distance and casts every pixel
+ * only against them (exact nearest hit). Shading: albedo (mip-mapped procedural texture)
+ * times (ambient + point lights with 1/(1 + d^2/r^2) falloff + sun with ground shadow map)
+ * plus Blinn-Phong specular on shiny materials, times exposure, plus Gaussian pixel noise.
+ */
+#pragma once
+
+#include "dynamic_fusion_slam/core/sim/sim_types.h"
+#include "dynamic_fusion_slam/core/sim/world.h"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace sim {
+
+class CameraRenderer {
+ public:
+  /// pixel_noise: sigma in grey levels; threads: rendering threads (>= 1).
+  CameraRenderer(const CameraIntrinsics& intrinsics, double pixel_noise, int threads, std::uint64_t seed);
+
+  /// Render the view of optical frame T_world_camera at time t (moving objects at t).
+  /// image: CV_8UC1; depth (optional): CV_32FC1 optical-axis depth [m], NaN where nothing
+  /// is hit within max_distance.
+  void render(const World& world, const Pose3& T_world_camera, double t, double exposure, cv::Mat& image,
+              cv::Mat* depth, double max_distance = 200.0);
+
+  const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+
+ private:
+  struct FrameContext;
+  void renderTileRow(const FrameContext& ctx, int tile_row, std::vector<int>& scratch,
+                     std::vector<std::pair<double, int>>& order) const;
+
+  CameraIntrinsics intrinsics_;
+  int threads_;
+  std::vector<Eigen::Vector3f> dirs_;  ///< unit ray directions in the camera frame, row-major
+  std::vector<float> noise_;           ///< N(0, pixel_noise^2) table, size power of two
+  std::mt19937_64 rng_;
+};
+
+}  // namespace sim
+}  // namespace core
+}  // namespace dynamic_fusion_slam

@@ -1,0 +1,152 @@
+#include "dynamic_fusion_slam/core/sim/texture.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace sim {
+
+namespace {
+
+/// Tileable value noise, sum of octaves with lattice 4, 8, ... up to res/4.
+cv::Mat valueNoise(int res, std::mt19937_64& rng) {
+  std::uniform_real_distribution<float> U(-1.f, 1.f);
+  cv::Mat out(res, res, CV_32FC1, cv::Scalar(0));
+  float amp = 1.f, total = 0.f;
+  for (int lattice = 4; lattice <= res / 4; lattice *= 2) {
+    std::vector<float> g(static_cast<std::size_t>(lattice * lattice));
+    for (float& v : g) v = U(rng);
+    const float cell = static_cast<float>(res) / lattice;
+    for (int r = 0; r < res; ++r) {
+      float* row = out.ptr<float>(r);
+      const float fy = r / cell;
+      const int y0 = static_cast<int>(fy);
+      float ty = fy - y0;
+      ty = ty * ty * (3.f - 2.f * ty);
+      const int ya = y0 % lattice, yb = (y0 + 1) % lattice;
+      for (int c = 0; c < res; ++c) {
+        const float fx = c / cell;
+        const int x0 = static_cast<int>(fx);
+        float tx = fx - x0;
+        tx = tx * tx * (3.f - 2.f * tx);
+        const int xa = x0 % lattice, xb = (x0 + 1) % lattice;
+        const float v0 = g[ya * lattice + xa] * (1 - tx) + g[ya * lattice + xb] * tx;
+        const float v1 = g[yb * lattice + xa] * (1 - tx) + g[yb * lattice + xb] * tx;
+        row[c] += amp * (v0 * (1 - ty) + v1 * ty);
+      }
+    }
+    total += amp;
+    amp *= 0.65f;
+  }
+  out /= total;
+  return out;  // roughly in [-1, 1]
+}
+
+void wrappedCircle(cv::Mat& img, cv::Point c, int radius, float value) {
+  const int n = img.cols;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      cv::circle(img, c + cv::Point(dx * n, dy * n), radius, cv::Scalar(value), cv::FILLED, cv::LINE_AA);
+}
+
+void wrappedRect(cv::Mat& img, cv::Rect r, float value, int thickness) {
+  const int n = img.cols;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      cv::rectangle(img, r + cv::Point(dx * n, dy * n), cv::Scalar(value), thickness, cv::LINE_8);
+}
+
+}  // namespace
+
+Texture Texture::generate(TextureStyle style, double tile_size, double mean, double contrast, std::mt19937_64& rng,
+                          int resolution) {
+  int res = 16;
+  while (res < resolution && res < 4096) res *= 2;
+  std::uniform_real_distribution<float> U(0.f, 1.f);
+  std::uniform_int_distribution<int> P(0, res - 1);
+  cv::Mat img = valueNoise(res, rng);  // [-1, 1]
+  switch (style) {
+    case TextureStyle::Noise:
+      break;
+    case TextureStyle::Smooth:
+      img *= 0.15f;
+      break;
+    case TextureStyle::Blobs: {
+      img *= 0.4f;
+      const int n = 40 + static_cast<int>(U(rng) * 40);
+      for (int k = 0; k < n; ++k)
+        wrappedCircle(img, cv::Point(P(rng), P(rng)), 3 + static_cast<int>(U(rng) * res / 12), 2.f * U(rng) - 1.f);
+      break;
+    }
+    case TextureStyle::Bricks: {
+      img *= 0.25f;
+      const int rows = 8, cols = 4;
+      const int bh = res / rows, bw = res / cols;
+      for (int r = 0; r < rows; ++r) {
+        const int shift = (r % 2) * bw / 2;
+        for (int c = 0; c < cols; ++c) {
+          cv::Rect rect(c * bw + shift, r * bh, bw, bh);
+          cv::Mat tmp = img.clone();
+          wrappedRect(tmp, rect, 1.6f * U(rng) - 0.8f, cv::FILLED);
+          cv::addWeighted(img, 0.5, tmp, 0.5, 0.0, img);
+          wrappedRect(img, rect, -1.f, 2);
+        }
+      }
+      break;
+    }
+    case TextureStyle::Poster: {
+      img *= 0.2f;
+      const int n = 25;
+      for (int k = 0; k < n; ++k) {
+        const int w = 4 + P(rng) / 6, h = 4 + P(rng) / 6;
+        wrappedRect(img, cv::Rect(P(rng), P(rng), w, h), 2.f * U(rng) - 1.f, U(rng) < 0.6f ? cv::FILLED : 2);
+      }
+      for (int k = 0; k < 12; ++k)
+        wrappedCircle(img, cv::Point(P(rng), P(rng)), 2 + P(rng) / 20, U(rng) < 0.5f ? 1.f : -1.f);
+      break;
+    }
+  }
+  Texture t;
+  cv::Mat albedo = img * (0.5 * contrast) + mean;
+  cv::min(albedo, 1.0, albedo);
+  cv::max(albedo, 0.02, albedo);
+  t.texels_per_metre_ = res / tile_size;
+  t.levels_.push_back(albedo);
+  while (t.levels_.back().cols > 4) {
+    cv::Mat half;
+    cv::resize(t.levels_.back(), half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    t.levels_.push_back(half);
+  }
+  return t;
+}
+
+float Texture::sample(double u, double v, double footprint) const {
+  if (levels_.empty()) return 0.5f;
+  // Mip level: footprint in texels of level 0, rounded down to a power of two.
+  int level = 0;
+  const double texels = footprint * texels_per_metre_;
+  if (texels > 1.0) level = std::min(static_cast<int>(levels_.size()) - 1, std::ilogb(texels));
+  const cv::Mat& img = levels_[level];
+  const int n = img.cols;
+  const double scale = texels_per_metre_ / (1 << level);
+  double fu = u * scale - 0.5, fv = v * scale - 0.5;
+  if (!std::isfinite(fu) || !std::isfinite(fv)) return 0.5f;
+  const double flu = std::floor(fu), flv = std::floor(fv);
+  const float tx = static_cast<float>(fu - flu), ty = static_cast<float>(fv - flv);
+  // Wrap; (n is a power of two) keeps negative coordinates right.
+  const long long iu = static_cast<long long>(flu), iv = static_cast<long long>(flv);
+  const int x0 = static_cast<int>(iu & (n - 1)), y0 = static_cast<int>(iv & (n - 1));
+  const int x1 = (x0 + 1) & (n - 1), y1 = (y0 + 1) & (n - 1);
+  const float* r0 = img.ptr<float>(y0);
+  const float* r1 = img.ptr<float>(y1);
+  const float a = r0[x0] + (r0[x1] - r0[x0]) * tx;
+  const float b = r1[x0] + (r1[x1] - r1[x0]) * tx;
+  return a + (b - a) * ty;
+}
+
+}  // namespace sim
+}  // namespace core
+}  // namespace dynamic_fusion_slam
