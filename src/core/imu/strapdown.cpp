@@ -57,20 +57,34 @@ bool initialiseAtRest(const std::vector<ImuSample>& samples, NavState& state, do
     if (why) *why = "fewer than 10 IMU samples";
     return false;
   }
+  const double n = static_cast<double>(samples.size());
   Vec3 f = Vec3::Zero();
   Vec3 w = Vec3::Zero();
   for (const auto& s : samples) {
     f += s.accel;
     w += s.gyro;
   }
-  f /= static_cast<double>(samples.size());
-  w /= static_cast<double>(samples.size());
-  if (!f.allFinite() || std::abs(f.norm() - kGravity) > 0.5) {
+  f /= n;
+  w /= n;
+  double f_var = 0.0;
+  double w_var = 0.0;
+  for (const auto& s : samples) {
+    f_var += (s.accel - f).squaredNorm();
+    w_var += (s.gyro - w).squaredNorm();
+  }
+  f_var /= n;
+  w_var /= n;
+  if (!f.allFinite() || !w.allFinite() || std::abs(f.norm() - kGravity) > 0.5) {
     if (why) *why = "mean specific force is not ~g: not at rest";
     return false;
   }
-  if (w.norm() > max_rate) {
-    if (why) *why = "mean angular rate too large: not at rest";
+  // At rest the samples scatter only by noise; a constant gyro offset is bias, not motion.
+  if (std::sqrt(w_var) > max_rate || std::sqrt(f_var) > 0.5) {
+    if (why) *why = "IMU samples vary too much: not at rest";
+    return false;
+  }
+  if (w.norm() > 0.2) {
+    if (why) *why = "mean angular rate above any plausible gyro bias: not at rest";
     return false;
   }
   // Rotation taking the measured "up" (specific force direction) onto world z.

@@ -32,9 +32,11 @@ Mat3 skew(const Vec3& v);
 bool strapdownStep(NavState& state, const ImuSample& a, const ImuSample& b);
 
 /**
- * Estimates the initial attitude (roll, pitch; yaw = 0) and the gyro bias from samples taken
- * at rest. Returns false when there are too few samples or the robot is clearly moving
- * (specific force norm far from g or gyro above @p max_rate).
+ * Estimates the initial attitude (roll, pitch; yaw = 0) and the gyro bias (the mean rate)
+ * from samples taken at rest. Returns false when there are too few samples or the robot is
+ * clearly moving: mean specific force far from g, samples scattering more than noise
+ * (gyro standard deviation above @p max_rate [rad/s], accelerometer above 0.5 m/s^2), or a
+ * mean rate above 0.2 rad/s (larger than any plausible bias).
  */
 bool initialiseAtRest(const std::vector<ImuSample>& samples, NavState& state,
                       double max_rate = 0.05, std::string* why = nullptr);
