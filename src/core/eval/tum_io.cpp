@@ -156,7 +156,11 @@ std::string formatRoundTrip(double value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
   char buf[64];
-  for (int precision = 1; precision <= 17; ++precision) {
+  // Start at the number of integer digits so that e.g. 50 prints as "50", not "5e+01".
+  const double mag = std::abs(value);
+  int first = 1;
+  if (mag >= 1.0 && mag < 1e17) first = static_cast<int>(std::floor(std::log10(mag))) + 1;
+  for (int precision = std::min(first, 17); precision <= 17; ++precision) {
     std::snprintf(buf, sizeof(buf), "%.*g", precision, value);
     if (std::strtod(buf, nullptr) == value) break;
   }

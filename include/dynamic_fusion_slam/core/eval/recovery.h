@@ -34,7 +34,9 @@ struct RecoveryOptions {
   int pre_window_frames = 50;   ///< frames before t0 forming the envelope (>= 1)
   int min_pre_frames = 5;       ///< fewer finite pre-fault errors: envelope undefined (>= 2)
   double k_sigma = 3.0;         ///< envelope = mean + k_sigma * std (>= 0)
-  double min_margin = 0.0;      ///< lower bound of the margin above the mean (units of e)
+  /// Lower bound of the margin above the mean (units of e; 1 mm of local drift by default, so
+  /// that a numerically perfect pre-fault series does not make every later frame "outside").
+  double min_margin = 1e-3;
   int hold_frames = 10;         ///< frames the error must stay inside (>= 1)
 
   /// Empty when usable, otherwise what is wrong.
