@@ -291,7 +291,7 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
                             : "first frame (keyframe initialised)";
   }
 
-  if (need_keyframe) makeKeyframe(t, rect, second, pyr, &res);
+  if (need_keyframe) makeKeyframe(t, rect, second, &res);
   has_frame_ = true;
   last_t_ = t;
   res.accepted = true;
@@ -310,7 +310,7 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
 }
 
 void VisualOdometry::makeKeyframe(double t, const cv::Mat& rect, const cv::Mat& second,
-                                  const Pyramid& pyr, VisualOdometryResult* res) {
+                                  VisualOdometryResult* res) {
   Clock::time_point tt = Clock::now();
   tracker_.detect(rect);
   res->timing.tracking_ms += msSince(tt);
@@ -319,18 +319,8 @@ void VisualOdometry::makeKeyframe(double t, const cv::Mat& rect, const cv::Mat& 
   const std::vector<cv::Point2f> pts = tracker_.points();
   std::vector<DepthResult> depth;
   if (mode_ == Mode::Stereo) {
-    const StereoMatcherOptions& so = options_.stereo;
     const cv::Mat right_rect = rig_.right().rectify(second);
-    const Pyramid right = buildPyramid(right_rect, so.klt_window, so.klt_levels);
-    const bool reuse =
-        so.klt_window == options_.tracker.klt_window && so.klt_levels <= options_.tracker.klt_levels;
-    const Pyramid left = reuse ? pyr : buildPyramid(rect, so.klt_window, so.klt_levels);
-    std::vector<float> guess(tracks.size(), 0.f);
-    for (std::size_t i = 0; i < tracks.size(); ++i) {
-      const auto it = landmarks_.find(tracks[i].id);
-      if (it != landmarks_.end()) guess[i] = it->second.disparity;
-    }
-    depth = matcher_.match(left, right, pts, K_, rig_.baseline(), guess);
+    depth = matcher_.match(rect, right_rect, pts, K_, rig_.baseline());
   } else {
     const cv::Mat depth_rect = rgbd_.camera().rectify(second, cv::INTER_NEAREST);
     depth = matcher_.lookupDepth(depth_rect, pts, K_);

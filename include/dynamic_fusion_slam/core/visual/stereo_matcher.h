@@ -1,8 +1,8 @@
 /**
  * @file stereo_matcher.h
- * @brief Depth for features: left-to-right KLT along the epipolar line of a rectified pair
- * (same row within a tolerance, right-to-left check), triangulation with parallax and depth
- * range checks; or the depth image of an RGB-D camera.
+ * @brief Depth for features: normalised cross-correlation search along the epipolar line (the
+ * same row +-1) of a rectified pair with sub-pixel refinement and a left-right check,
+ * triangulation with parallax and depth-range checks; or the depth image of an RGB-D camera.
  *
  * 3D points are in the rectified left (or RGB-D) camera frame, metres.
  */
@@ -10,7 +10,6 @@
 
 #include "dynamic_fusion_slam/core/types.h"
 #include "dynamic_fusion_slam/core/visual/camera_model.h"
-#include "dynamic_fusion_slam/core/visual/feature_tracker.h"
 
 #include <opencv2/core.hpp>
 
@@ -23,10 +22,11 @@ namespace visual {
 
 /// Tunables of the stereo / depth lookup.
 struct StereoMatcherOptions {
-  int klt_window = 21;            ///< [px], odd
-  int klt_levels = 3;
+  int block_size = 11;            ///< patch of the row search (normalised cross-correlation), odd
+  int search_range_px = 96;       ///< disparities searched along the row: [0, search_range_px]
+  double min_block_score = 0.7;   ///< minimum normalised cross-correlation of the row search
   double max_row_error_px = 1.5;  ///< |v_right - v_left| allowed on the rectified pair [px]
-  double lr_check_px = 1.0;       ///< right-to-left KLT must come back within this [px]
+  double lr_check_px = 1.0;       ///< the right patch searched back must land within this [px]
   double min_disparity_px = 1.0;  ///< below this, depth is too uncertain [px]
   double min_parallax_deg = 0.3;  ///< baseline angle seen from the point [deg]
   double min_depth_m = 0.3;       ///< depth range kept [m]
@@ -43,19 +43,18 @@ struct DepthResult {
   float disparity = 0.f;       ///< [px] (stereo only)
 };
 
-/// Stereo matcher on rectified pyramids (built with the same window and levels).
+/// Stereo matcher on rectified pairs.
 class StereoMatcher {
  public:
   explicit StereoMatcher(const StereoMatcherOptions& options = StereoMatcherOptions())
       : options_(options) {}
   /**
-   * Matches `left_pts` into the right image. `disparity_guess` (one per point, or empty) seeds
-   * KLT with u_right = u_left - guess; unknown guesses should be 0 or negative (then 0 is used).
+   * Matches `left_pts` (pixels of the rectified left image) into the rectified right image
+   * (both 8-bit mono, same size). Entries that fail a check have ok = false.
    */
-  std::vector<DepthResult> match(const Pyramid& left, const Pyramid& right,
+  std::vector<DepthResult> match(const cv::Mat& left, const cv::Mat& right,
                                  const std::vector<cv::Point2f>& left_pts,
-                                 const PinholeIntrinsics& K, double baseline_m,
-                                 const std::vector<float>& disparity_guess = {}) const;
+                                 const PinholeIntrinsics& K, double baseline_m) const;
   /// Depth from a CV_32FC1 depth image [m] registered to the intensity image.
   std::vector<DepthResult> lookupDepth(const cv::Mat& depth_m, const std::vector<cv::Point2f>& pts,
                                        const PinholeIntrinsics& K) const;

@@ -128,7 +128,7 @@ class VisualOdometry {
   bool toMono(const cv::Mat& in, cv::Mat* out, std::string* why) const;
   VisualOdometryResult processFrame(double t, const cv::Mat& mono, const cv::Mat& second,
                                     VisualOdometryResult res);
-  void makeKeyframe(double t, const cv::Mat& rect, const cv::Mat& second, const Pyramid& pyr,
+  void makeKeyframe(double t, const cv::Mat& rect, const cv::Mat& second,
                     VisualOdometryResult* res);
   void fillQuality(VisualOdometryResult* res) const;
 
