@@ -179,10 +179,11 @@ int main(int argc, char** argv) {
   eval::TumReadOptions read_options;
   read_options.sort_if_unsorted = args.sort;
   const eval::TumReadResult gt = eval::readTumFile(args.gt, read_options);
-  if (!gt.ok) return fail("ground truth: " + gt.error);
+  const std::string sort_hint = args.sort ? "" : " (--sort accepts unsorted files)";
+  if (!gt.ok) return fail("ground truth: " + gt.error + (gt.sorted ? "" : sort_hint));
   noteSkipped("ground truth " + args.gt, gt);
   const eval::TumReadResult est = eval::readTumFile(args.est, read_options);
-  if (!est.ok) return fail("estimate: " + est.error);
+  if (!est.ok) return fail("estimate: " + est.error + (est.sorted ? "" : sort_hint));
   noteSkipped("estimate " + args.est, est);
 
   std::vector<eval::FaultWindow> faults;

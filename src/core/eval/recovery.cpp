@@ -49,9 +49,8 @@ RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vect
   std::vector<double> pre;
   const std::size_t first_in_fault = static_cast<std::size_t>(
       std::lower_bound(stamps.begin(), stamps.end(), fault.t0) - stamps.begin());
-  for (std::size_t i = first_in_fault; i > 0 && pre.size() <
-                                                    static_cast<std::size_t>(options.pre_window_frames);
-       --i) {
+  const std::size_t window = static_cast<std::size_t>(options.pre_window_frames);
+  for (std::size_t i = first_in_fault; i > 0 && pre.size() < window; --i) {
     if (std::isfinite(errors[i - 1])) pre.push_back(errors[i - 1]);
   }
   r.pre_frames = pre.size();
