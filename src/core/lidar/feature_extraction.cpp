@@ -61,7 +61,10 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
 
     state.assign(static_cast<std::size_t>(n), kFree);
     auto block = [&](int a, int b) {
-      for (int j = std::max(a, 0); j <= std::min(b, n - 1); ++j) state[j] = kBlocked;
+      for (int j = std::max(a, 0); j <= std::min(b, n - 1); ++j) {
+        if (state[j] != kBlocked) ++st.occluded;
+        state[j] = kBlocked;
+      }
     };
     for (int i = 0; i + 1 < n; ++i) {
       const ScanPoint& a = ring[i];
@@ -95,10 +98,7 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
     }
     curv.assign(static_cast<std::size_t>(n), -1.f);
     for (int i = k; i < n - k; ++i) {
-      if (state[i] == kBlocked) {
-        ++st.occluded;
-        continue;
-      }
+      if (state[i] == kBlocked) continue;
       const ScanPoint& p = ring[i];
       if (p.range < opt.min_range) continue;
       float sx = 0, sy = 0, sz = 0, sn = 0;
@@ -113,6 +113,8 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
       if (!(sn > 1e-6f)) continue;
       curv[i] = std::sqrt(sx * sx + sy * sy + sz * sz) / sn;
       ++st.candidates;
+      if (curv[i] > opt.edge_threshold) push(*out.map_edges, p);
+      if (curv[i] < opt.plane_threshold) push(*out.map_planes, p);
     }
     const int span = n - 2 * k;
     for (int s = 0; s < opt.sectors_per_ring; ++s) {

@@ -33,7 +33,9 @@ PlaneFit fitPlane(const Cloud& cloud, const std::vector<int>& indices, const Loc
   if (!scatter(cloud, indices, &m, &c)) return f;
   Eigen::SelfAdjointEigenSolver<Mat3> es(c);
   const Eigen::Vector3d ev = es.eigenvalues();  // ascending
-  if (!(ev(1) > 0.0) || !(ev(0) < opt.plane_eigen_ratio * ev(1))) return f;
+  if (!(ev(1) > 0.0) || !(ev(0) < opt.plane_eigen_ratio * ev(1)) || !(ev(1) > opt.plane_min_spread * ev(2))) {
+    return f;
+  }
   f.normal = es.eigenvectors().col(0).normalized();
   f.d = -f.normal.dot(m);
   for (int i : indices) {

@@ -56,21 +56,25 @@ bool LocalMap::needsKeyframe(const Pose3& T) const {
 }
 
 bool LocalMap::addKeyframe(const Pose3& T, const FeatureSet& body) {
-  if (!T.matrix().allFinite() || !body.edges || !body.planes) return false;
+  if (!T.matrix().allFinite()) return false;
+  // The dense sets feed the map; fall back to the selected ones when they are absent.
+  const Cloud::Ptr& e = (body.map_edges && !body.map_edges->empty()) ? body.map_edges : body.edges;
+  const Cloud::Ptr& p = (body.map_planes && !body.map_planes->empty()) ? body.map_planes : body.planes;
+  if (!e || !p || p->empty()) return false;
   auto finite = [](const Cloud& c) {
-    for (const auto& p : c) {
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return false;
+    for (const auto& q : c) {
+      if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) return false;
     }
     return true;
   };
-  if (!finite(*body.edges) || !finite(*body.planes) || body.planes->empty()) return false;
+  if (!finite(*e) || !finite(*p)) return false;
   Keyframe kf;
   kf.T_odom_lidar = T;
   kf.edges.reset(new Cloud);
   kf.planes.reset(new Cloud);
   const Eigen::Affine3f Tf(T.matrix().cast<float>());
-  pcl::transformPointCloud(*body.edges, *kf.edges, Tf);
-  pcl::transformPointCloud(*body.planes, *kf.planes, Tf);
+  pcl::transformPointCloud(*voxelDownsample(*e, opt_.edge_voxel), *kf.edges, Tf);
+  pcl::transformPointCloud(*voxelDownsample(*p, opt_.plane_voxel), *kf.planes, Tf);
   keyframes_.push_back(kf);
   while (static_cast<int>(keyframes_.size()) > opt_.max_keyframes) keyframes_.pop_front();
   rebuild();

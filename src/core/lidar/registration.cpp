@@ -63,13 +63,13 @@ Vec3 residualOf(const Correspondence& c, const Pose3& T) {
 }
 
 void findCorrespondences(const FeatureSet& src, const FeatureMap& map, const Pose3& T,
-                         const RegistrationOptions& opt, std::vector<Correspondence>* out, int* n_edge,
-                         int* n_plane) {
+                         const RegistrationOptions& opt, double max_dist, double max_res,
+                         std::vector<Correspondence>* out, int* n_edge, int* n_plane) {
   out->clear();
   *n_edge = *n_plane = 0;
   std::vector<int> idx;
   std::vector<float> d2;
-  const float max_d2 = static_cast<float>(opt.max_correspondence_distance * opt.max_correspondence_distance);
+  const float max_d2 = static_cast<float>(max_dist * max_dist);
   const Eigen::Affine3f Tf(T.matrix().cast<float>());
   auto query = [&](const PointT& p) {
     PointT q;
@@ -87,7 +87,7 @@ void findCorrespondences(const FeatureSet& src, const FeatureMap& map, const Pos
       c.p = p.getVector3fMap().cast<double>();
       c.n_or_u = f.direction;
       c.a = f.point;
-      if (residualOf(c, T).norm() > opt.max_point_to_plane) continue;
+      if (residualOf(c, T).norm() > max_res) continue;
       out->push_back(c);
       ++*n_edge;
     }
@@ -102,7 +102,7 @@ void findCorrespondences(const FeatureSet& src, const FeatureMap& map, const Pos
     c.p = p.getVector3fMap().cast<double>();
     c.n_or_u = f.normal;
     c.d = f.d;
-    if (std::abs(residualOf(c, T)(0)) > opt.max_point_to_plane) continue;
+    if (std::abs(residualOf(c, T)(0)) > max_res) continue;
     out->push_back(c);
     ++*n_plane;
   }
@@ -144,8 +144,10 @@ std::string RegistrationOptions::validate() const {
   std::ostringstream s;
   if (max_iterations < 1 || solver_iterations < 1) s << "iteration counts must be >= 1; ";
   if (knn < 3 || knn > 20) s << "knn must be in [3, 20]; ";
-  if (!(max_correspondence_distance > 0.0)) s << "max_correspondence_distance must be > 0; ";
-  if (!(max_point_to_plane > 0.0)) s << "max_point_to_plane must be > 0; ";
+  if (!(max_correspondence_distance > 0.0) || !(initial_correspondence_distance > 0.0)) {
+    s << "correspondence distances must be > 0; ";
+  }
+  if (!(max_point_to_plane > 0.0) || !(initial_point_to_plane > 0.0)) s << "point-to-feature gates must be > 0; ";
   if (!(loss_scale > 0.0)) s << "loss_scale must be > 0; ";
   if (!(inlier_distance > 0.0)) s << "inlier_distance must be > 0; ";
   if (min_correspondences < 6) s << "min_correspondences must be >= 6; ";
@@ -198,7 +200,13 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
   double wsq = 0, dof = 0, sq = 0;
   for (int it = 0; it < opt.max_iterations; ++it) {
     int ne = 0, np = 0;
-    findCorrespondences(source, target, T, opt, &cs, &ne, &np);
+    const double half = std::max(1.0, 0.5 * (opt.max_iterations - 1));
+    const double f = std::min(1.0, it / half);
+    auto sched = [f](double a, double b) { return std::exp((1.0 - f) * std::log(a) + f * std::log(b)); };
+    const double gate = sched(std::max(opt.initial_correspondence_distance, opt.max_correspondence_distance),
+                              opt.max_correspondence_distance);
+    const double res_gate = sched(std::max(opt.initial_point_to_plane, opt.max_point_to_plane), opt.max_point_to_plane);
+    findCorrespondences(source, target, T, opt, gate, res_gate, &cs, &ne, &np);
     res.edge_correspondences = ne;
     res.plane_correspondences = np;
     res.iterations = it + 1;
@@ -253,7 +261,7 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
     }
     const Pose3 step = T.inverse() * Tn;
     T = Tn;
-    if (it > 0 && step.translation().norm() < opt.convergence_translation &&
+    if (f >= 1.0 && step.translation().norm() < opt.convergence_translation &&
         logSO3(step.linear()).norm() < opt.convergence_rotation) {
       break;
     }

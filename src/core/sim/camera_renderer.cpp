@@ -13,7 +13,26 @@ namespace {
 constexpr int kTile = 16;
 constexpr int kMaxLights = 4;
 constexpr std::size_t kNoiseSize = 1u << 20;
+/// Blinn-Phong term (n.h/|h|)^(2^k) without a square root; 0 when negligible.
+inline double specular(const Vec3& n, const Vec3& h, int k) {
+  const double nh = n.dot(h);
+  if (nh <= 0.0) return 0.0;
+  double s2 = nh * nh / h.squaredNorm();  // cos^2
+  if (s2 < 0.6) return 0.0;                // cos < 0.77: below 2% for k >= 4
+  for (int i = 1; i < k; ++i) s2 *= s2;
+  return s2;
+}
 }  // namespace
+
+/// A tile's candidate primitive with per-tile precomputed terms (camera centre fixed).
+struct CameraRenderer::Candidate {
+  double min_dist = 0.0;  ///< distance from the camera centre to the primitive's bounds
+  int kind = 0;           ///< 0 generic, 1 quad, 2 triangle
+  int prim = 0;           ///< >= 0 static index, < 0: -1 - mover index
+  Vec3 a, b, c;           ///< quad: n, e1/|e1|, e2/|e2|; triangle: e2 x e1, e2 x tv, tv x e1
+  double k0 = 0, k1 = 0, k2 = 0, k3 = 0, k4 = 0;
+  bool operator<(const Candidate& o) const { return min_dist < o.min_dist; }
+};
 
 /// Everything one frame needs, shared read-only by the threads.
 struct CameraRenderer::FrameContext {
@@ -75,7 +94,7 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
   const int tile_rows = (H + kTile - 1) / kTile;
   auto work = [&](int first) {
     std::vector<int> scratch;
-    std::vector<std::pair<double, int>> order;
+    std::vector<Candidate> order;
     for (int r = first; r < tile_rows; r += threads_) renderTileRow(ctx, r, scratch, order);
   };
   if (threads_ == 1) {
@@ -89,7 +108,7 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
 }
 
 void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::vector<int>& cand,
-                                   std::vector<std::pair<double, int>>& order) const {
+                                   std::vector<Candidate>& order) const {
   const int W = intrinsics_.width, H = intrinsics_.height;
   const World& world = *ctx.world;
   const auto& prims = world.primitives();
@@ -119,7 +138,31 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
     }
     world.bvh().queryFrustum(planes, cand);
     order.clear();
-    for (int idx : cand) order.emplace_back(prims[idx].bounds().exteriorDistance(ctx.o), idx);
+    auto add = [&](const Primitive& p, const Eigen::AlignedBox3d& box, int id) {
+      Candidate k;
+      k.min_dist = box.exteriorDistance(ctx.o);
+      k.prim = id;
+      if (p.type == PrimitiveType::Quad) {
+        k.kind = 1;
+        k.a = p.normal;
+        k.b = p.e1 / p.len1;
+        k.c = p.e2 / p.len2;
+        k.k0 = p.normal.dot(p.p0 - ctx.o);
+        k.k1 = (ctx.o - p.p0).dot(k.b);
+        k.k2 = (ctx.o - p.p0).dot(k.c);
+        k.k3 = p.len1;
+        k.k4 = p.len2;
+      } else if (p.type == PrimitiveType::Triangle) {
+        const Vec3 tv = ctx.o - p.p0;
+        k.kind = 2;
+        k.a = p.e2.cross(p.e1);
+        k.b = p.e2.cross(tv);
+        k.c = tv.cross(p.e1);
+        k.k0 = p.e2.dot(k.c);
+      }
+      order.push_back(k);
+    };
+    for (int idx : cand) add(prims[idx], prims[idx].bounds(), idx);
     for (std::size_t k = 0; k < ctx.movers.size(); ++k) {
       bool out = false;
       for (const Plane& p : planes) {
@@ -131,7 +174,7 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
           break;
         }
       }
-      if (!out) order.emplace_back(ctx.mover_bounds[k].exteriorDistance(ctx.o), -1 - static_cast<int>(k));
+      if (!out) add(ctx.movers[k], ctx.mover_bounds[k], -1 - static_cast<int>(k));
     }
     std::sort(order.begin(), order.end());
 
@@ -144,16 +187,60 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
         Ray ray;
         ray.o = ctx.o;
         ray.d = (Rf * dc).cast<double>();
+        const Vec3& d = ray.d;
         double best = ctx.max_distance;
         Hit hit, tmp;
-        bool found = false;
-        for (const auto& e : order) {
-          if (e.first >= best) break;
-          const Primitive& p = e.second >= 0 ? prims[e.second] : ctx.movers[-1 - e.second];
-          if (intersect(p, ray, 1e-4, best, tmp)) {
-            best = tmp.t;
-            hit = tmp;
-            found = true;
+        const Candidate* win = nullptr;
+        double win_s = 0.0, win_w = 0.0;
+        for (const Candidate& k : order) {
+          if (k.min_dist >= best) break;
+          if (k.kind == 1) {
+            const double dn = k.a.dot(d);
+            if (std::abs(dn) < 1e-12) continue;
+            const double t = k.k0 / dn;
+            if (!(t > 1e-4 && t < best)) continue;
+            const double sq = k.k1 + t * k.b.dot(d);
+            if (sq < 0.0 || sq > k.k3) continue;
+            const double wq = k.k2 + t * k.c.dot(d);
+            if (wq < 0.0 || wq > k.k4) continue;
+            best = t;
+            win = &k;
+            win_s = sq;
+            win_w = wq;
+          } else if (k.kind == 2) {
+            const double det = k.a.dot(d);
+            if (std::abs(det) < 1e-12) continue;
+            const double inv = 1.0 / det;
+            const double ta = k.b.dot(d) * inv;
+            if (ta < 0.0 || ta > 1.0) continue;
+            const double tb = k.c.dot(d) * inv;
+            if (tb < 0.0 || ta + tb > 1.0) continue;
+            const double t = k.k0 * inv;
+            if (!(t > 1e-4 && t < best)) continue;
+            best = t;
+            win = &k;
+          } else {
+            const Primitive& p = k.prim >= 0 ? prims[k.prim] : ctx.movers[-1 - k.prim];
+            if (intersect(p, ray, 1e-4, best, tmp)) {
+              best = tmp.t;
+              hit = tmp;
+              win = &k;
+            }
+          }
+        }
+        const bool found = win != nullptr;
+        if (found && win->kind != 0) {
+          const Primitive& p = win->prim >= 0 ? prims[win->prim] : ctx.movers[-1 - win->prim];
+          hit.t = best;
+          hit.normal = p.normal;
+          hit.material = p.material;
+          if (win->kind == 1) {
+            hit.u = win_s;
+            hit.v = win_w;
+          } else {
+            const Vec3 q = ray.o + best * d;
+            hit.u = q.x();
+            hit.v = q.y() + 0.37 * q.z();
           }
         }
         double value;
@@ -173,31 +260,23 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
           const double footprint = hit.t / (fx * std::max(0.15, ndv));
           const double albedo = texs[m.texture].sample(hit.u, hit.v, footprint);
           double light = lighting.ambient, spec = 0.0;
+          const bool shiny = m.specular > 0.0;
           for (const PointLight& L : ctx.lights) {
-            Vec3 l = L.position - p;
-            const double d2 = l.squaredNorm();
-            l /= std::sqrt(d2);
-            const double ndl = n.dot(l);
-            if (ndl <= 0.0) continue;
+            const Vec3 lraw = L.position - p;
+            const double nl = n.dot(lraw);
+            if (nl <= 0.0) continue;
+            const double d2 = lraw.squaredNorm();
+            const double inv = 1.0 / std::sqrt(d2);
             const double e = L.intensity / (1.0 + d2 / (L.radius * L.radius));
-            light += e * ndl;
-            if (m.specular > 0.0) {
-              const Vec3 h = (l - ray.d).normalized();
-              double s = std::max(0.0, n.dot(h));
-              for (int k = 0; k < m.shininess_log2; ++k) s *= s;
-              spec += m.specular * e * s;
-            }
+            light += e * nl * inv;
+            if (shiny) spec += m.specular * e * specular(n, lraw * inv - ray.d, m.shininess_log2);
           }
           if (lighting.sun_intensity > 0.0) {
             const double ndl = n.dot(sun);
             if (ndl > 0.0) {
               const double lit = m.receives_shadow ? world.shadowMap().lit(p.x(), p.y()) : 1.0;
               light += lighting.sun_intensity * ndl * lit;
-              if (m.specular > 0.0) {
-                double s = std::max(0.0, n.dot((sun - ray.d).normalized()));
-                for (int k = 0; k < m.shininess_log2; ++k) s *= s;
-                spec += m.specular * lighting.sun_intensity * s * lit;
-              }
+              if (shiny) spec += m.specular * lighting.sun_intensity * lit * specular(n, sun - ray.d, m.shininess_log2);
             }
           }
           value = albedo * light + spec;

@@ -20,6 +20,8 @@ Primitive Primitive::quad(const Vec3& p0, const Vec3& e1, const Vec3& e2, int ma
   p.e1 = e1;
   p.e2 = e2;
   p.normal = e1.cross(e2).normalized();
+  p.len1 = e1.norm();
+  p.len2 = e2.norm();
   p.material = material;
   return p;
 }
@@ -126,13 +128,12 @@ bool intersectQuad(const Primitive& p, const Ray& r, double tmin, double tmax, H
   const double t = p.normal.dot(p.p0 - r.o) / denom;
   if (!(t > tmin && t < tmax)) return false;
   const Vec3 q = r.o + t * r.d - p.p0;
-  const double l1 = p.e1.squaredNorm(), l2 = p.e2.squaredNorm();
-  const double s = q.dot(p.e1) / l1, w = q.dot(p.e2) / l2;
-  if (s < 0.0 || s > 1.0 || w < 0.0 || w > 1.0) return false;
+  const double s = q.dot(p.e1) / p.len1, w = q.dot(p.e2) / p.len2;  // [m] along the edges
+  if (s < 0.0 || s > p.len1 || w < 0.0 || w > p.len2) return false;
   h.t = t;
   h.normal = p.normal;
-  h.u = s * std::sqrt(l1);
-  h.v = w * std::sqrt(l2);
+  h.u = s;
+  h.v = w;
   h.material = p.material;
   return true;
 }

@@ -26,22 +26,30 @@ void check(std::ostringstream& os, bool ok, const std::string& what) {
 class MapReader {
  public:
   MapReader(const YAML::Node& node, std::string where) : node_(node), where_(std::move(where)) {
-    if (node_ && !node_.IsMap()) throw std::runtime_error(where_ + ": expected a map");
+    if (present(node_) && !node_.IsMap()) throw std::runtime_error(where_ + ": expected a map");
+  }
+  static bool present(const YAML::Node& n) { return n.IsDefined() && !n.IsNull(); }
+  /// The value of key, or an undefined node (const access never inserts).
+  YAML::Node lookup(const std::string& key) const {
+    if (!present(node_)) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node& cn = node_;
+    return cn[key];
   }
   template <typename T>
   void get(const std::string& key, T& value) {
     used_.insert(key);
-    if (!node_ || !node_[key]) return;
+    const YAML::Node n = lookup(key);
+    if (!present(n)) return;
     try {
-      value = node_[key].as<T>();
+      value = n.as<T>();
     } catch (const YAML::Exception& e) {
       throw std::runtime_error(where_ + "." + key + ": cannot parse value (" + e.what() + ")");
     }
   }
   void getVec3(const std::string& key, Vec3& value) {
     used_.insert(key);
-    if (!node_ || !node_[key]) return;
-    const YAML::Node& n = node_[key];
+    const YAML::Node n = lookup(key);
+    if (!present(n)) return;
     if (!n.IsSequence() || n.size() != 3)
       throw std::runtime_error(where_ + "." + key + ": expected a list of 3 numbers");
     try {
@@ -52,11 +60,10 @@ class MapReader {
   }
   YAML::Node child(const std::string& key) {
     used_.insert(key);
-    if (!node_) return YAML::Node();
-    return node_[key];
+    return lookup(key);
   }
   void finish() const {
-    if (!node_) return;
+    if (!present(node_)) return;
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const std::string key = it->first.as<std::string>();
       if (used_.count(key) == 0) throw std::runtime_error(where_ + ": unknown key '" + key + "'");
@@ -70,7 +77,7 @@ class MapReader {
 };
 
 Pose3 readPose(const YAML::Node& node, const std::string& where, const Pose3& fallback) {
-  if (!node) return fallback;
+  if (!MapReader::present(node)) return fallback;
   MapReader r(node, where);
   Vec3 xyz = fallback.translation();
   Vec3 rpy = Vec3::Constant(std::nan(""));
@@ -216,7 +223,7 @@ ScenarioOptions parseRoot(const YAML::Node& root) {
     e.finish();
   }
   const YAML::Node faults = r.child("faults");
-  if (faults) {
+  if (MapReader::present(faults)) {
     if (!faults.IsSequence()) throw std::runtime_error("faults: expected a list");
     for (std::size_t k = 0; k < faults.size(); ++k) {
       MapReader f(faults[k], "faults[" + std::to_string(k) + "]");

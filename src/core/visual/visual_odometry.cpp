@@ -36,6 +36,7 @@ std::string VisualOdometryOptions::validate() const {
   if (min_keyframe_landmarks < 6) os << "min_keyframe_landmarks must be >= 6; ";
   if (!(max_speed_mps > 0.0)) os << "max_speed_mps must be > 0; ";
   if (!(max_rotation_rate > 0.0)) os << "max_rotation_rate must be > 0; ";
+  if (max_dropped_frames < 0) os << "max_dropped_frames must be >= 0; ";
   os << prefixed("tracker: ", tracker.validate()) << prefixed("stereo: ", stereo.validate())
      << prefixed("motion: ", motion.validate()) << prefixed("keyframe: ", keyframe.validate())
      << prefixed("quality: ", quality.validate());
@@ -87,6 +88,7 @@ void VisualOdometry::reset() {
   keyframe_landmarks_ = 0;
   median_depth_ = 0.0;
   dropout_count_ = 0;
+  consecutive_drops_ = 0;
   last_image_.release();
   last_outliers_.clear();
 }
@@ -124,6 +126,7 @@ VisualOdometryResult VisualOdometry::processStereo(double t, const cv::Mat& left
   VisualOdometryResult res;
   res.measurement.sensor_id = options_.sensor_id;
   res.measurement.kind = SensorKind::Stereo;
+  res.measurement.valid = false;  // until a well-conditioned motion is found
   res.measurement.t_start = has_frame_ ? last_t_ : t;
   res.measurement.t_end = t;
   if (!options_error_.empty()) return reject(res, "invalid options: " + options_error_);
@@ -163,6 +166,7 @@ VisualOdometryResult VisualOdometry::processRgbd(double t, const cv::Mat& image,
   VisualOdometryResult res;
   res.measurement.sensor_id = options_.sensor_id;
   res.measurement.kind = SensorKind::Rgbd;
+  res.measurement.valid = false;  // until a well-conditioned motion is found
   res.measurement.t_start = has_frame_ ? last_t_ : t;
   res.measurement.t_end = t;
   if (!options_error_.empty()) return reject(res, "invalid options: " + options_error_);
@@ -225,6 +229,7 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
   Clock::time_point tt = Clock::now();
   const Pyramid pyr =
       buildPyramid(rect, options_.tracker.klt_window, options_.tracker.klt_levels);
+  const FeatureTracker saved_tracker = tracker_;  // restored if this frame is dropped
   tracker_.track(pyr);
   res.timing.tracking_ms = msSince(tt);
 
@@ -245,7 +250,7 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
     }
     res.motion = estimator_.estimate(pts, px, K_, T_kf_prev_);
     const MotionEstimate& est = res.motion;
-    if (est.solved) {
+    if (est.well_conditioned) {
       std::vector<std::int64_t> outliers;
       for (std::size_t i = 0; i < ids.size(); ++i)
         if (!est.inliers[i]) {
@@ -273,6 +278,16 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
     } else {
       res.reason = "motion: " + est.reason;
       need_keyframe = true;
+      // A degraded image (dark, glare, blur, no texture) that breaks tracking is dropped like a
+      // bad input: tracks and keyframe stay, the next frame is registered against them.
+      const bool degraded = iq.dark() || iq.glare() || iq.blurred() || iq.lowTexture();
+      if (degraded && consecutive_drops_ < options_.max_dropped_frames) {
+        res.timing.motion_ms = msSince(tm);
+        fillQuality(&res);
+        tracker_ = saved_tracker;
+        ++consecutive_drops_;
+        return reject(res, "frame dropped (degraded image): " + res.reason);
+      }
     }
     res.timing.motion_ms = msSince(tm);
     if (!need_keyframe) {
@@ -292,8 +307,10 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
   }
 
   if (need_keyframe) makeKeyframe(t, rect, second, &res);
+  const bool first = !has_frame_;
   has_frame_ = true;
   last_t_ = t;
+  consecutive_drops_ = 0;
   res.accepted = true;
   res.landmark_count = static_cast<int>(landmarks_.size());
   res.median_depth_m = median_depth_;
@@ -303,7 +320,7 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
     res.measurement.quality.dropout_count = dropout_count_;
     dropout_count_ = 0;
   } else {
-    ++dropout_count_;
+    if (!first) ++dropout_count_;  // initialising is not a dropout
     res.measurement.quality.dropout_count = dropout_count_;
   }
   return res;

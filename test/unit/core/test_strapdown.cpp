@@ -19,7 +19,7 @@ ImuSample sample(double t, const Vec3& gyro, const Vec3& accel) {
 }  // namespace
 
 TEST(Strapdown, ExpLogRoundTrip) {
-  for (const Vec3 w : {Vec3(0.1, -0.2, 0.3), Vec3(1e-10, 0, 0), Vec3(0, 0, 3.0)}) {
+  for (const Vec3& w : {Vec3(0.1, -0.2, 0.3), Vec3(1e-10, 0, 0), Vec3(0, 0, 3.0)}) {
     EXPECT_NEAR((logSO3(expSO3(w)) - w).norm(), 0.0, 1e-9);
   }
   const Mat3 R = expSO3(Vec3(0.3, 0.2, -0.1));

@@ -40,8 +40,8 @@ struct FeatureStats {
   std::size_t candidates = 0;  ///< points with a full neighbourhood
   std::size_t occluded = 0;    ///< rejected next to a depth discontinuity or gap
   std::size_t grazing = 0;     ///< rejected as hit at a grazing angle (beam parallel to surface)
-  std::size_t edges = 0;
-  std::size_t planes = 0;
+  std::size_t edges = 0;       ///< selected edges
+  std::size_t planes = 0;      ///< selected planar points
 };
 
 /**

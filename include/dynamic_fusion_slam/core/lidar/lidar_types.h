@@ -65,10 +65,16 @@ struct OrganizedScan {
   }
 };
 
-/// Edge and planar features of one sweep, both in the same frame.
+/**
+ * Edge and planar features of one sweep, all in the same frame (LOAM's four sets): the
+ * selected few (sharpest / flattest per sector) are registered; the dense sets (every point
+ * above / below the thresholds) go into the map that later sweeps register against.
+ */
 struct FeatureSet {
-  Cloud::Ptr edges{new Cloud};    ///< high-curvature points (registered point-to-line)
-  Cloud::Ptr planes{new Cloud};   ///< low-curvature points (registered point-to-plane)
+  Cloud::Ptr edges{new Cloud};      ///< selected high-curvature points (point-to-line)
+  Cloud::Ptr planes{new Cloud};     ///< selected low-curvature points (point-to-plane)
+  Cloud::Ptr map_edges{new Cloud};  ///< all edge candidates ("less sharp"), for the map
+  Cloud::Ptr map_planes{new Cloud}; ///< all planar candidates ("less flat"), for the map
 };
 
 }  // namespace lidar

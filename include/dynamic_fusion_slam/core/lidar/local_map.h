@@ -72,8 +72,10 @@ class LocalMap {
   /// True when @p T_odom_lidar is far enough from the last keyframe (or there is none).
   bool needsKeyframe(const Pose3& T_odom_lidar) const;
   /**
-   * Adds the features @p body (LiDAR frame) seen at @p T_odom_lidar, drops the oldest keyframe
-   * beyond max_keyframes and rebuilds the map. Non-finite poses or points are refused (false).
+   * Adds the dense feature sets of @p body (LiDAR frame; map_edges/map_planes, or
+   * edges/planes when those are empty) seen at @p T_odom_lidar, voxelised, drops the oldest
+   * keyframe beyond max_keyframes and rebuilds the map. Non-finite poses or points and sets
+   * without planar points are refused (false) and leave the map unchanged.
    */
   bool addKeyframe(const Pose3& T_odom_lidar, const FeatureSet& body);
   const FeatureMap& map() const { return *map_; }

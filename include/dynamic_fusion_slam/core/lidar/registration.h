@@ -32,8 +32,13 @@ struct RegistrationOptions {
   int max_iterations = 6;             ///< outer iterations (correspondences re-found each time)
   int solver_iterations = 4;          ///< Ceres LM iterations per outer iteration
   int knn = 5;                        ///< map neighbours per feature
-  double max_correspondence_distance = 1.0;  ///< [m] farthest of the knn neighbours
-  double max_point_to_plane = 0.5;    ///< [m] correspondences farther than this are skipped
+  /// [m] gate on the farthest of the knn neighbours, shrinking log-linearly from the initial
+  /// to the final value over the first half of the outer iterations (coarse to fine).
+  double initial_correspondence_distance = 3.0;
+  double max_correspondence_distance = 1.0;
+  /// [m] gate on the point-to-feature distance, shrinking the same way.
+  double initial_point_to_plane = 1.0;
+  double max_point_to_plane = 0.15;
   LocalFitOptions fit;                ///< plane / line consistency tests
   RobustLoss loss = RobustLoss::Huber;
   double loss_scale = 0.1;            ///< [m] Huber/Cauchy scale

@@ -39,8 +39,9 @@ class CameraRenderer {
 
  private:
   struct FrameContext;
+  struct Candidate;
   void renderTileRow(const FrameContext& ctx, int tile_row, std::vector<int>& scratch,
-                     std::vector<std::pair<double, int>>& order) const;
+                     std::vector<Candidate>& order) const;
 
   CameraIntrinsics intrinsics_;
   int threads_;

@@ -44,6 +44,7 @@ struct Primitive {
   Vec3 half = Vec3::Ones();    ///< box half extents [m]
   double radius = 1.0;         ///< cylinder / sphere radius [m]
   double height = 1.0;         ///< vertical cylinder height [m]
+  double len1 = 1.0, len2 = 1.0;  ///< quad: |e1|, |e2| (precomputed)
 
   /// Rectangle p0 + s*e1 + r*e2, s, r in [0,1]; e1 must be perpendicular to e2.
   static Primitive quad(const Vec3& p0, const Vec3& e1, const Vec3& e2, int material);

@@ -50,6 +50,10 @@ struct VisualOdometryOptions {
   int min_keyframe_landmarks = 20;  ///< a keyframe with fewer triangulated features is unusable
   double max_speed_mps = 10.0;      ///< faster relative motion is rejected as implausible [m/s]
   double max_rotation_rate = 6.0;   ///< [rad/s], likewise
+  /// A degraded frame (dark/glare/blur/low texture per image_quality.h) on which the motion
+  /// fails is dropped, keeping tracks and keyframe, up to this many in a row; then the
+  /// front-end re-initialises on the current frame.
+  int max_dropped_frames = 10;
   /// Empty when usable, else every problem found (also those of the nested options).
   std::string validate() const;
 };
@@ -155,6 +159,7 @@ class VisualOdometry {
   int keyframe_landmarks_ = 0;
   double median_depth_ = 0.0;
   int dropout_count_ = 0;
+  int consecutive_drops_ = 0;
 
   cv::Mat last_image_;
   std::vector<cv::Point2f> last_outliers_;
