@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdio>
 
 namespace v = dynamic_fusion_slam::core::visual;
 namespace vs = dfs_test::visual_synth;
@@ -153,6 +154,7 @@ TEST_F(VisualOdometryTest, ImageFaultsMoveTheirFiguresAndRecover) {
     frames_[i].left.convertTo(l, -1, 0.05);
     frames_[i].right.convertTo(rr, -1, 0.05);
     const v::VisualOdometryResult d = vo.processStereo(t, l, rr);
+    std::printf("darkness: valid %d mean %.1f entropy %.2f blur %.1f saturated %.2f frozen %d tracked %d (%s)\n", d.measurement.valid, d.measurement.quality.illumination_mean, d.measurement.quality.entropy, d.measurement.quality.blur, d.image_quality.saturated_share, d.measurement.quality.frozen, d.measurement.quality.tracked_count, d.reason.c_str());
     t += kDt;
     ++i;
     EXPECT_LT(d.measurement.quality.illumination_mean, v::kMinIlluminationMean);
@@ -171,6 +173,7 @@ TEST_F(VisualOdometryTest, ImageFaultsMoveTheirFiguresAndRecover) {
     l(cv::Rect(0, 0, 384, 480)).setTo(255);
     rr(cv::Rect(0, 0, 384, 480)).setTo(255);
     const v::VisualOdometryResult g = vo.processStereo(t, l, rr);
+    std::printf("glare: valid %d mean %.1f entropy %.2f blur %.1f saturated %.2f frozen %d tracked %d (%s)\n", g.measurement.valid, g.measurement.quality.illumination_mean, g.measurement.quality.entropy, g.measurement.quality.blur, g.image_quality.saturated_share, g.measurement.quality.frozen, g.measurement.quality.tracked_count, g.reason.c_str());
     t += kDt;
     ++i;
     EXPECT_TRUE(g.image_quality.glare());
@@ -188,6 +191,7 @@ TEST_F(VisualOdometryTest, ImageFaultsMoveTheirFiguresAndRecover) {
     cv::GaussianBlur(frames_[i].left, l, cv::Size(31, 31), 8.0);
     cv::GaussianBlur(frames_[i].right, rr, cv::Size(31, 31), 8.0);
     const v::VisualOdometryResult b = vo.processStereo(t, l, rr);
+    std::printf("blur: valid %d mean %.1f entropy %.2f blur %.1f saturated %.2f frozen %d tracked %d (%s)\n", b.measurement.valid, b.measurement.quality.illumination_mean, b.measurement.quality.entropy, b.measurement.quality.blur, b.image_quality.saturated_share, b.measurement.quality.frozen, b.measurement.quality.tracked_count, b.reason.c_str());
     t += kDt;
     ++i;
     EXPECT_LT(b.measurement.quality.blur, v::kMinBlurVariance);
@@ -201,6 +205,7 @@ TEST_F(VisualOdometryTest, ImageFaultsMoveTheirFiguresAndRecover) {
   {
     const v::VisualOdometryResult f =
         vo.processStereo(t, frames_[i - 1].left, frames_[i - 1].right);
+    std::printf("frozen: valid %d mean %.1f entropy %.2f blur %.1f saturated %.2f frozen %d tracked %d (%s)\n", f.measurement.valid, f.measurement.quality.illumination_mean, f.measurement.quality.entropy, f.measurement.quality.blur, f.image_quality.saturated_share, f.measurement.quality.frozen, f.measurement.quality.tracked_count, f.reason.c_str());
     t += kDt;
     EXPECT_TRUE(f.measurement.quality.frozen);
     EXPECT_FALSE(f.measurement.valid);

@@ -1,0 +1,153 @@
+// PnP RANSAC + Ceres refinement: accuracy, outlier rejection, covariance consistency and the
+// well-conditioning check.
+#include "dynamic_fusion_slam/core/visual/motion_estimator.h"
+
+#include "test_visual_synthetic.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace v = dynamic_fusion_slam::core::visual;
+namespace vs = dfs_test::visual_synth;
+using dynamic_fusion_slam::core::Mat6;
+using dynamic_fusion_slam::core::Pose3;
+using dynamic_fusion_slam::core::Vec3;
+using dynamic_fusion_slam::core::Vec6;
+
+namespace {
+
+struct Problem {
+  std::vector<Vec3> pts;
+  std::vector<cv::Point2f> px;
+  std::vector<bool> outlier;
+};
+
+Problem makeProblem(const Pose3& T_ref_cur, double noise_px, double outlier_share, unsigned seed,
+                    double u_max = 640, double v_max = 480) {
+  const v::PinholeIntrinsics K = vs::testIntrinsics();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uu(10, u_max - 10), vv(10, v_max - 10), zz(1.5, 8.0),
+      unit(0, 1);
+  std::normal_distribution<double> n(0.0, noise_px);
+  Problem p;
+  const Pose3 T_cur_ref = T_ref_cur.inverse();
+  while (p.pts.size() < 200) {
+    // Point seen at (u, v, z) in the current frame.
+    const Vec3 pc = K.backProject(uu(rng), vv(rng), zz(rng));
+    const Vec3 pr = T_ref_cur * pc;
+    if (pr.z() < 0.5) continue;
+    cv::Point2d px = K.project(pc);
+    const bool out = unit(rng) < outlier_share;
+    if (out) px += cv::Point2d(20 + 30 * unit(rng), -25 + 50 * unit(rng));
+    p.pts.push_back(pr);
+    p.px.emplace_back(static_cast<float>(px.x + n(rng)), static_cast<float>(px.y + n(rng)));
+    p.outlier.push_back(out);
+  }
+  (void)T_cur_ref;
+  return p;
+}
+
+Vec6 errorVector(const Pose3& truth, const Pose3& est) {
+  const Pose3 E = truth.inverse() * est;  // right perturbation
+  const Eigen::AngleAxisd aa(E.linear());
+  Vec6 e;
+  e.head<3>() = E.translation();
+  e.tail<3>() = aa.angle() * aa.axis();
+  return e;
+}
+
+}  // namespace
+
+TEST(VisualMotionEstimator, RecoversPoseRejectsOutliers) {
+  const Pose3 truth = vs::poseYaw(0.05, Vec3(0.1, -0.03, 0.2));
+  const Problem p = makeProblem(truth, 0.5, 0.2, 1);
+  const v::MotionEstimator est;
+  ASSERT_TRUE(est.options().validate().empty());
+  const v::MotionEstimate m = est.estimate(p.pts, p.px, vs::testIntrinsics());
+  ASSERT_TRUE(m.solved) << m.reason;
+  EXPECT_TRUE(m.well_conditioned) << m.reason;
+  const Vec6 e = errorVector(truth, m.T_ref_cur);
+  EXPECT_LT(e.head<3>().norm(), 0.01);
+  EXPECT_LT(e.tail<3>().norm(), 0.002);
+  int wrong = 0;
+  for (std::size_t i = 0; i < p.pts.size(); ++i) wrong += (m.inliers[i] == p.outlier[i]) ? 1 : 0;
+  EXPECT_LE(wrong, 5);  // a few noisy inliers may exceed 2 px
+  int n_out = 0;
+  for (bool o : p.outlier) n_out += o ? 1 : 0;
+  EXPECT_NEAR(m.inlier_ratio, 1.0 - static_cast<double>(n_out) / p.pts.size(), 0.03);
+  EXPECT_NEAR(m.sigma_px, 0.5, 0.1);
+  EXPECT_NEAR(m.residual_rms_px, 0.5 * std::sqrt(2.0), 0.15);  // 2D error of 0.5 px per axis
+  EXPECT_LT(m.condition, est.options().max_condition);
+}
+
+TEST(VisualMotionEstimator, CovarianceMatchesTheSpreadOfEstimates) {
+  const Pose3 truth = vs::poseYaw(-0.03, Vec3(-0.05, 0.02, 0.15));
+  const v::MotionEstimator est;
+  const int trials = 60;
+  Mat6 sample = Mat6::Zero();
+  Mat6 predicted = Mat6::Zero();
+  for (int k = 0; k < trials; ++k) {
+    const Problem p = makeProblem(truth, 0.7, 0.0, 100 + k);
+    const v::MotionEstimate m = est.estimate(p.pts, p.px, vs::testIntrinsics());
+    ASSERT_TRUE(m.well_conditioned) << m.reason;
+    const Vec6 e = errorVector(truth, m.T_ref_cur);
+    sample += e * e.transpose() / trials;
+    predicted += m.covariance / trials;
+  }
+  // Each standard deviation predicted within a factor 1.6 of the Monte-Carlo spread.
+  for (int i = 0; i < 6; ++i) {
+    const double ratio = std::sqrt(sample(i, i) / predicted(i, i));
+    EXPECT_GT(ratio, 1.0 / 1.6) << "axis " << i;
+    EXPECT_LT(ratio, 1.6) << "axis " << i;
+  }
+}
+
+TEST(VisualMotionEstimator, IllConditionedAndDegenerateInputs) {
+  const Pose3 truth = vs::poseYaw(0.02, Vec3(0.05, 0, 0.1));
+  const v::PinholeIntrinsics K = vs::testIntrinsics();
+  const v::MotionEstimator est;
+  // All features in one corner: solved, but not well conditioned (coverage).
+  const Problem corner = makeProblem(truth, 0.3, 0.0, 5, 120, 100);
+  const v::MotionEstimate mc = est.estimate(corner.pts, corner.px, K);
+  EXPECT_FALSE(mc.well_conditioned);
+  EXPECT_NE(mc.reason.find("cover"), std::string::npos) << mc.reason;
+  // Too few correspondences.
+  const Problem p = makeProblem(truth, 0.3, 0.0, 6);
+  const std::vector<Vec3> few(p.pts.begin(), p.pts.begin() + 8);
+  const std::vector<cv::Point2f> fewpx(p.px.begin(), p.px.begin() + 8);
+  const v::MotionEstimate mf = est.estimate(few, fewpx, K);
+  EXPECT_FALSE(mf.solved);
+  EXPECT_NE(mf.reason.find("too few"), std::string::npos);
+  // NaN / behind-camera points are ignored; size mismatch is reported.
+  std::vector<Vec3> pts = p.pts;
+  pts[0] = Vec3(std::nan(""), 0, 1);
+  pts[1] = Vec3(0, 0, -2);
+  const v::MotionEstimate mn = est.estimate(pts, p.px, K);
+  EXPECT_TRUE(mn.well_conditioned) << mn.reason;
+  EXPECT_FALSE(mn.inliers[0]);
+  EXPECT_FALSE(mn.inliers[1]);
+  EXPECT_FALSE(est.estimate(p.pts, fewpx, K).solved);
+  // Pure garbage pixels: no consistent pose or not well conditioned.
+  std::vector<cv::Point2f> junk = p.px;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 640), vv(0, 480);
+  for (auto& q : junk) q = cv::Point2f(u(rng), vv(rng));
+  EXPECT_FALSE(est.estimate(p.pts, junk, K).well_conditioned);
+}
+
+TEST(VisualMotionEstimator, CovarianceTransformByHand) {
+  Mat6 cov = Mat6::Zero();
+  cov(5, 5) = 1e-4;  // yaw about the camera z axis only
+  Pose3 T = Pose3::Identity();
+  T.translation() = Vec3(1.0, 0, 0);
+  // A rotation about z at the camera shifts a body origin 1 m away along y: rho_b = t x phi.
+  const Mat6 cb = v::transformCovariance(cov, T);
+  EXPECT_NEAR(cb(5, 5), 1e-4, 1e-15);
+  EXPECT_NEAR(cb(1, 1), 1e-4, 1e-15);
+  EXPECT_NEAR(cb(0, 0), 0.0, 1e-15);
+  EXPECT_NEAR(cb(1, 5), -1e-4, 1e-15);
+  v::MotionEstimatorOptions bad;
+  bad.ransac_confidence = 1.0;
+  EXPECT_FALSE(bad.validate().empty());
+}
