@@ -58,6 +58,10 @@ LineFit fitLine(const Cloud& cloud, const std::vector<int>& indices, const Local
   if (!(ev(2) > 0.0) || !(ev(2) > opt.line_eigen_ratio * ev(1))) return f;
   f.point = m;
   f.direction = es.eigenvectors().col(2).normalized();
+  for (int i : indices) {
+    const Vec3 d = cloud[i].getVector3fMap().cast<double>() - m;
+    if ((d - d.dot(f.direction) * f.direction).norm() > opt.line_max_distance) return f;
+  }
   f.ok = true;
   return f;
 }

@@ -79,7 +79,7 @@ void findCorrespondences(const FeatureSet& src, const FeatureMap& map, const Pos
   if (opt.use_edges) {
     for (const auto& p : *src.edges) {
       const PointT q = query(p);
-      if (map.nearestEdges(q, opt.knn, &idx, &d2) < opt.knn || d2.back() > max_d2) continue;
+      if (map.nearestEdges(q, opt.knn_edge, &idx, &d2) < opt.knn_edge || d2.back() > max_d2) continue;
       const LineFit f = fitLine(map.edges(), idx, opt.fit);
       if (!f.ok) continue;
       Correspondence c;
@@ -143,7 +143,7 @@ Mat6 hessianAt(const std::vector<Correspondence>& cs, const Pose3& T, const cere
 std::string RegistrationOptions::validate() const {
   std::ostringstream s;
   if (max_iterations < 1 || solver_iterations < 1) s << "iteration counts must be >= 1; ";
-  if (knn < 3 || knn > 20) s << "knn must be in [3, 20]; ";
+  if (knn < 3 || knn > 20 || knn_edge < 2 || knn_edge > 20) s << "knn must be in [3, 20], knn_edge in [2, 20]; ";
   if (!(max_correspondence_distance > 0.0) || !(initial_correspondence_distance > 0.0)) {
     s << "correspondence distances must be > 0; ";
   }

@@ -68,6 +68,11 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
   const int W = intrinsics_.width, H = intrinsics_.height;
   image.create(H, W, CV_8UC1);
   if (depth != nullptr) depth->create(H, W, CV_32FC1);
+  if (!T_world_camera.matrix().allFinite() || !std::isfinite(exposure)) {
+    image.setTo(cv::Scalar(0));
+    if (depth != nullptr) depth->setTo(cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+    return;
+  }
   FrameContext ctx;
   ctx.world = &world;
   ctx.R = T_world_camera.linear();
@@ -88,8 +93,11 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
     ranked.emplace_back(-lights[k].intensity / (1.0 + d2 / (lights[k].radius * lights[k].radius)), static_cast<int>(k));
   }
   std::sort(ranked.begin(), ranked.end());
-  for (std::size_t k = 0; k < ranked.size() && k < static_cast<std::size_t>(kMaxLights); ++k)
-    ctx.lights.push_back(lights[ranked[k].second]);
+  for (std::size_t k = 0; k < ranked.size() && k < static_cast<std::size_t>(kMaxLights); ++k) {
+    PointLight L = lights[ranked[k].second];
+    L.radius = 1.0 / (L.radius * L.radius);  // per-frame copy: store 1/r^2
+    ctx.lights.push_back(L);
+  }
 
   const int tile_rows = (H + kTile - 1) / kTile;
   auto work = [&](int first) {
@@ -267,7 +275,7 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
             if (nl <= 0.0) continue;
             const double d2 = lraw.squaredNorm();
             const double inv = 1.0 / std::sqrt(d2);
-            const double e = L.intensity / (1.0 + d2 / (L.radius * L.radius));
+            const double e = L.intensity / (1.0 + d2 * L.radius);  // radius holds 1/r^2 here
             light += e * nl * inv;
             if (shiny) spec += m.specular * e * specular(n, lraw * inv - ray.d, m.shininess_log2);
           }

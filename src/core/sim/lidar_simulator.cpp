@@ -51,6 +51,8 @@ LidarScan LidarSimulator::scan(const World& world, const std::function<Pose3(dou
       T_w_l = T_w_l_next;
       T_w_l_next = pose_at(t_start + tc + col_dt) * T_base_lidar_;
     }
+    if (!T_w_l.matrix().allFinite() || !T_w_l_next.matrix().allFinite() || !T_l0_w.matrix().allFinite())
+      continue;  // a bad pose costs its column, never the sweep
     const Eigen::Quaterniond q0(T_w_l.linear()), q1(T_w_l_next.linear());
     const double az = columnAzimuth(j);
     const double ca = std::cos(az), sa = std::sin(az);

@@ -116,11 +116,16 @@ Texture Texture::generate(TextureStyle style, double tile_size, double mean, dou
   cv::min(albedo, 1.0, albedo);
   cv::max(albedo, 0.02, albedo);
   t.texels_per_metre_ = res / tile_size;
-  t.levels_.push_back(albedo);
-  while (t.levels_.back().cols > 4) {
+  // 8-bit storage keeps the textures cache-friendly; sampling rescales to [0,1].
+  cv::Mat level = albedo;
+  for (;;) {
+    cv::Mat u8;
+    level.convertTo(u8, CV_8UC1, 255.0);
+    t.levels_.push_back(u8);
+    if (level.cols <= 4) break;
     cv::Mat half;
-    cv::resize(t.levels_.back(), half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
-    t.levels_.push_back(half);
+    cv::resize(level, half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    level = half;
   }
   return t;
 }
@@ -148,11 +153,11 @@ float Texture::sample(double u, double v, double footprint) const {
   // Wrap (n is a power of two; the mask keeps negative coordinates right).
   const int x0 = static_cast<int>(iu & (n - 1)), y0 = static_cast<int>(iv & (n - 1));
   const int x1 = (x0 + 1) & (n - 1), y1 = (y0 + 1) & (n - 1);
-  const float* r0 = img.ptr<float>(y0);
-  const float* r1 = img.ptr<float>(y1);
-  const float a = r0[x0] + (r0[x1] - r0[x0]) * tx;
-  const float b = r1[x0] + (r1[x1] - r1[x0]) * tx;
-  return a + (b - a) * ty;
+  const std::uint8_t* r0 = img.ptr<std::uint8_t>(y0);
+  const std::uint8_t* r1 = img.ptr<std::uint8_t>(y1);
+  const float a = r0[x0] + (static_cast<float>(r0[x1]) - r0[x0]) * tx;
+  const float b = r1[x0] + (static_cast<float>(r1[x1]) - r1[x0]) * tx;
+  return (a + (b - a) * ty) * (1.f / 255.f);
 }
 
 }  // namespace sim

@@ -19,8 +19,9 @@ namespace lidar {
 struct LocalFitOptions {
   double plane_eigen_ratio = 0.05;  ///< plane if lambda_min < this * lambda_mid
   double plane_min_spread = 0.02;   ///< and lambda_mid > this * lambda_max (not collinear)
-  double plane_max_distance = 0.08; ///< [m] and every neighbour within this of the plane
-  double line_eigen_ratio = 3.0;    ///< line if lambda_max > this * lambda_mid
+  double plane_max_distance = 0.05; ///< [m] and every neighbour within this of the plane
+  double line_eigen_ratio = 10.0;   ///< line if lambda_max > this * lambda_mid
+  double line_max_distance = 0.1;   ///< [m] and every neighbour within this of the line
 };
 
 /// A fitted plane n.x + d = 0 (|n| = 1).

@@ -31,7 +31,8 @@ enum class RobustLoss { Huber, Cauchy };
 struct RegistrationOptions {
   int max_iterations = 6;             ///< outer iterations (correspondences re-found each time)
   int solver_iterations = 4;          ///< Ceres LM iterations per outer iteration
-  int knn = 5;                        ///< map neighbours per feature
+  int knn = 8;                        ///< map neighbours per planar feature
+  int knn_edge = 5;                   ///< map neighbours per edge feature
   /// [m] gate on the farthest of the knn neighbours, shrinking log-linearly from the initial
   /// to the final value over the first half of the outer iterations (coarse to fine).
   double initial_correspondence_distance = 3.0;

@@ -31,7 +31,7 @@ class Texture {
   const cv::Mat& level(int k) const { return levels_[k]; }
 
  private:
-  std::vector<cv::Mat> levels_;  ///< CV_32FC1, square, size res >> k
+  std::vector<cv::Mat> levels_;  ///< CV_8UC1 (albedo * 255), square, size res >> k
   double texels_per_metre_ = 1.0;
 };
 
