@@ -149,7 +149,8 @@ bool DeadReckoning::addImu(const ImuSample& sample, std::string* why) {
 bool DeadReckoning::addMeasurement(const SensorMeasurement& m, std::string* why) {
   SensorStatus& st = statusOf(m.sensor_id, m.kind);
   InputVerdict v = checkMeasurement(m);
-  if (v == InputVerdict::Ok) v = stamps_.accept("meas/" + m.sensor_id, m.t_end);
+  // A refused input changes nothing, not even the last stamp of its sensor.
+  if (v == InputVerdict::Ok && m.valid) v = stamps_.accept("meas/" + m.sensor_id, m.t_end);
   if (v != InputVerdict::Ok || !m.valid) {
     ++st.rejected;
     if (why) {

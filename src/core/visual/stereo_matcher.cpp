@@ -1,8 +1,8 @@
 #include "dynamic_fusion_slam/core/visual/stereo_matcher.h"
 
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <sstream>
 
@@ -21,6 +21,7 @@ std::string StereoMatcherOptions::validate() const {
   if (!(max_depth_spread > 0.0)) os << "max_depth_spread must be > 0; ";
   if (block_size < 3 || block_size % 2 == 0) os << "block_size must be odd and >= 3; ";
   if (search_range_px < 1) os << "search_range_px must be >= 1; ";
+  if (guess_radius_px < 1) os << "guess_radius_px must be >= 1; ";
   if (!(min_block_score > -1.0 && min_block_score < 1.0)) os << "min_block_score must be in (-1,1); ";
   return os.str();
 }
@@ -29,62 +30,126 @@ namespace {
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 }
 
+namespace {
+
+/// Zero-mean template of the bs x bs patch centred at (u, v); returns its norm (0 if flat).
+double makeTemplate(const cv::Mat& img, int u, int v, int h, std::vector<float>* t) {
+  const int bs = 2 * h + 1;
+  t->resize(static_cast<std::size_t>(bs * bs));
+  double sum = 0.0;
+  for (int r = 0; r < bs; ++r) {
+    const std::uint8_t* row = img.ptr<std::uint8_t>(v - h + r) + (u - h);
+    for (int c = 0; c < bs; ++c) {
+      (*t)[static_cast<std::size_t>(r * bs + c)] = row[c];
+      sum += row[c];
+    }
+  }
+  const float mean = static_cast<float>(sum / (bs * bs));
+  double ss = 0.0;
+  for (float& x : *t) {
+    x -= mean;
+    ss += static_cast<double>(x) * x;
+  }
+  return std::sqrt(ss);
+}
+
+/// Zero-mean normalised cross-correlation of the template with img's patches centred on row v,
+/// columns [c0, c1]; scores[k] belongs to column c0 + k (-1 for flat patches).
+void scoreRow(const cv::Mat& img, const std::vector<float>& t, double tnorm, int h, int v,
+              int c0, int c1, std::vector<float>* scores) {
+  const int bs = 2 * h + 1;
+  const double n = bs * bs;
+  scores->assign(static_cast<std::size_t>(std::max(0, c1 - c0 + 1)), -1.f);
+  for (int c = c0; c <= c1; ++c) {
+    double sr = 0.0, srr = 0.0, str = 0.0;
+    for (int r = 0; r < bs; ++r) {
+      const std::uint8_t* row = img.ptr<std::uint8_t>(v - h + r) + (c - h);
+      const float* tr = t.data() + r * bs;
+      float a = 0.f, b = 0.f, d = 0.f;
+      for (int k = 0; k < bs; ++k) {
+        const float x = row[k];
+        a += x;
+        b += x * x;
+        d += tr[k] * x;
+      }
+      sr += a;
+      srr += b;
+      str += d;
+    }
+    const double var = srr - sr * sr / n;
+    if (var > 1e-6 && tnorm > 1e-6) (*scores)[static_cast<std::size_t>(c - c0)] =
+        static_cast<float>(str / (tnorm * std::sqrt(var)));
+  }
+}
+
+}  // namespace
+
 std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& Rimg,
                                               const std::vector<cv::Point2f>& left_pts,
-                                              const PinholeIntrinsics& K,
-                                              double baseline_m) const {
+                                              const PinholeIntrinsics& K, double baseline_m,
+                                              const std::vector<float>& disparity_guess) const {
   std::vector<DepthResult> out(left_pts.size());
   if (left_pts.empty() || L.empty() || Rimg.empty() || L.size() != Rimg.size() ||
       L.type() != CV_8UC1 || Rimg.type() != CV_8UC1 || !(baseline_m > 0.0))
     return out;
-  // Row search: normalised cross-correlation (robust to the gain difference of the two
-  // cameras) of the left patch along the same right row, +-1 row for rectification error;
-  // sub-pixel by a parabola through the scores; then the right patch is searched back along
-  // the left row (left-right consistency).
+  // Row search: zero-mean normalised cross-correlation (robust to the gain difference of the
+  // two cameras) of the left patch along the same right row, +-1 row for rectification error;
+  // sub-pixel by a parabola through the scores; then the best right patch is searched back
+  // along the left row over the same disparities (left-right consistency).
   const int h = options_.block_size / 2;
-  const int bs = options_.block_size;
-  cv::Mat score, score_back;
   const double min_par = options_.min_parallax_deg * kDegToRad;
+  std::vector<float> tl, tr, sc, best_row, back;
   for (std::size_t i = 0; i < left_pts.size(); ++i) {
     const int u = static_cast<int>(std::lround(left_pts[i].x));
     const int v = static_cast<int>(std::lround(left_pts[i].y));
     if (u - h < 0 || v - h - 1 < 0 || u + h >= L.cols || v + h + 1 >= L.rows) continue;
-    const int x0 = std::max(0, u - options_.search_range_px - h);
-    const int x1 = u + h + 1;  // exclusive; disparity >= 0
-    if (x1 - x0 < bs + 2) continue;
-    const cv::Mat tmpl = L(cv::Rect(u - h, v - h, bs, bs));
-    cv::matchTemplate(Rimg(cv::Rect(x0, v - h - 1, x1 - x0, bs + 2)), tmpl, score,
-                      cv::TM_CCOEFF_NORMED);
-    double best;
-    cv::Point loc;
-    cv::minMaxLoc(score, nullptr, &best, nullptr, &loc);
-    if (!(best >= options_.min_block_score)) continue;
-    const int dy = loc.y - 1;
-    if (std::abs(dy) > options_.max_row_error_px) continue;
-    double sub = 0.0;
-    if (loc.x > 0 && loc.x + 1 < score.cols) {
-      const double a = score.at<float>(loc.y, loc.x - 1), c = score.at<float>(loc.y, loc.x + 1);
-      const double den = a - 2.0 * best + c;
-      if (den < 0.0) sub = std::max(-0.5, std::min(0.5, 0.5 * (a - c) / den));
+    int dmin = 0, dmax = std::min(options_.search_range_px, u - h);
+    const float g = i < disparity_guess.size() ? disparity_guess[i] : 0.f;
+    if (g > 0.f && std::isfinite(g)) {
+      dmin = std::max(dmin, static_cast<int>(std::floor(g)) - options_.guess_radius_px);
+      dmax = std::min(dmax, static_cast<int>(std::ceil(g)) + options_.guess_radius_px);
     }
-    const int ur_int = x0 + loc.x + h;
-    // Left-right check: the right patch searched along the left row comes back to u.
-    if (ur_int - h < 0 || ur_int + h >= Rimg.cols) continue;
-    const int bx0 = ur_int - h;
-    const int bx1 = std::min(L.cols, ur_int + options_.search_range_px + h + 1);
-    if (bx1 - bx0 < bs + 1) continue;
-    const cv::Mat tmpl_r = Rimg(cv::Rect(ur_int - h, v + dy - h, bs, bs));
-    cv::matchTemplate(L(cv::Rect(bx0, v - h, bx1 - bx0, bs)), tmpl_r, score_back,
-                      cv::TM_CCOEFF_NORMED);
-    cv::Point loc_b;
-    cv::minMaxLoc(score_back, nullptr, nullptr, nullptr, &loc_b);
-    if (std::abs(bx0 + loc_b.x + h - u) > std::max(1.0, options_.lr_check_px)) continue;
-    const double ur = ur_int + sub + (left_pts[i].x - u);
-    const double disp = left_pts[i].x - ur;
+    if (dmax - dmin < 2) continue;
+    const double tnorm = makeTemplate(L, u, v, h, &tl);
+    if (tnorm < 1e-6) continue;
+    float best = -2.f;
+    int best_d = 0, best_dy = 0;
+    for (int dy = -1; dy <= 1; ++dy) {
+      scoreRow(Rimg, tl, tnorm, h, v + dy, u - dmax, u - dmin, &sc);
+      for (std::size_t k = 0; k < sc.size(); ++k)
+        if (sc[k] > best) {
+          best = sc[k];
+          best_d = dmax - static_cast<int>(k);  // column u - dmax + k
+          best_dy = dy;
+          best_row = sc;
+        }
+    }
+    if (!(best >= options_.min_block_score)) continue;
+    if (std::abs(best_dy) > options_.max_row_error_px) continue;
+    double sub = 0.0;  // in disparity
+    const int k = dmax - best_d;
+    if (k > 0 && k + 1 < static_cast<int>(best_row.size())) {
+      const double a = best_row[static_cast<std::size_t>(k - 1)];
+      const double c = best_row[static_cast<std::size_t>(k + 1)];
+      const double den = a - 2.0 * best + c;
+      // Column u - d: score(k-1) is disparity d+1.
+      if (den < 0.0) sub = -std::max(-0.5, std::min(0.5, 0.5 * (a - c) / den));
+    }
+    // Left-right check: the right patch searched back along the left row lands on u.
+    const int ur = u - best_d;
+    if (ur - h < 0) continue;
+    const double rnorm = makeTemplate(Rimg, ur, v + best_dy, h, &tr);
+    const int bmax = std::min(dmax, L.cols - 1 - h - ur);
+    if (bmax < dmin) continue;
+    scoreRow(L, tr, rnorm, h, v, ur + dmin, ur + bmax, &back);
+    const auto it = std::max_element(back.begin(), back.end());
+    const int u_back = ur + dmin + static_cast<int>(it - back.begin());
+    if (std::abs(u_back - u) > std::max(1.0, options_.lr_check_px)) continue;
+    const double disp = best_d + sub;
     if (disp < options_.min_disparity_px) continue;
     const double z = K.fx * baseline_m / disp;
     if (z < options_.min_depth_m || z > options_.max_depth_m) continue;
-    const Vec3 p = K.backProject(left_pts[i].x, left_pts[i].y + 0.5 * dy, z);
+    const Vec3 p = K.backProject(left_pts[i].x, left_pts[i].y + 0.5 * best_dy, z);
     // Parallax: angle between the rays from both camera centres to the point.
     const Vec3 pr = p - Vec3(baseline_m, 0.0, 0.0);
     const double cosang = p.dot(pr) / (p.norm() * pr.norm());

@@ -337,7 +337,19 @@ void VisualOdometry::makeKeyframe(double t, const cv::Mat& rect, const cv::Mat& 
   std::vector<DepthResult> depth;
   if (mode_ == Mode::Stereo) {
     const cv::Mat right_rect = rig_.right().rectify(second);
-    depth = matcher_.match(rect, right_rect, pts, K_, rig_.baseline());
+    // Disparity predicted for features that are landmarks of the old keyframe, when this
+    // frame's pose against it is known (T_kf_prev_ was just updated to the current frame).
+    std::vector<float> guess(tracks.size(), 0.f);
+    if (res->measurement.valid) {
+      const Pose3 T_cur_kf = T_kf_prev_.inverse();
+      for (std::size_t i = 0; i < tracks.size(); ++i) {
+        const auto it = landmarks_.find(tracks[i].id);
+        if (it == landmarks_.end()) continue;
+        const double z = (T_cur_kf * it->second.p_kf).z();
+        if (z > 1e-3) guess[i] = static_cast<float>(K_.fx * rig_.baseline() / z);
+      }
+    }
+    depth = matcher_.match(rect, right_rect, pts, K_, rig_.baseline(), guess);
   } else {
     const cv::Mat depth_rect = rgbd_.camera().rectify(second, cv::INTER_NEAREST);
     depth = matcher_.lookupDepth(depth_rect, pts, K_);

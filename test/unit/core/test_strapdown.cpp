@@ -84,8 +84,9 @@ TEST(Strapdown, InitialiseAtRestFindsTiltAndBias) {
   std::string why;
   ASSERT_TRUE(initialiseAtRest(samples, s, 0.05, &why)) << why;
   EXPECT_NEAR((s.gyro_bias - bias).norm(), 0.0, 1e-4);
-  // The estimated attitude maps the measured force onto world up.
-  EXPECT_NEAR((s.pose.linear() * f_body.normalized() - Vec3::UnitZ()).norm(), 0.0, 1e-9);
+  // The estimated attitude maps the measured force onto world up (the jitter moves the mean
+  // force direction by ~1e-6 rad).
+  EXPECT_NEAR((s.pose.linear() * f_body.normalized() - Vec3::UnitZ()).norm(), 0.0, 1e-5);
 }
 
 TEST(Strapdown, InitialiseRefusesMotionAndTooFewSamples) {

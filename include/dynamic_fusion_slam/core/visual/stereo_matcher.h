@@ -24,6 +24,7 @@ namespace visual {
 struct StereoMatcherOptions {
   int block_size = 11;            ///< patch of the row search (normalised cross-correlation), odd
   int search_range_px = 96;       ///< disparities searched along the row: [0, search_range_px]
+  int guess_radius_px = 4;        ///< with a disparity guess: [guess - r, guess + r] searched
   double min_block_score = 0.7;   ///< minimum normalised cross-correlation of the row search
   double max_row_error_px = 1.5;  ///< |v_right - v_left| allowed on the rectified pair [px]
   double lr_check_px = 1.0;       ///< the right patch searched back must land within this [px]
@@ -50,11 +51,14 @@ class StereoMatcher {
       : options_(options) {}
   /**
    * Matches `left_pts` (pixels of the rectified left image) into the rectified right image
-   * (both 8-bit mono, same size). Entries that fail a check have ok = false.
+   * (both 8-bit mono, same size). `disparity_guess` (empty, or one per point; <= 0 = none)
+   * narrows the row search to +-guess_radius_px around a predicted disparity [px]. Entries
+   * that fail a check have ok = false.
    */
   std::vector<DepthResult> match(const cv::Mat& left, const cv::Mat& right,
                                  const std::vector<cv::Point2f>& left_pts,
-                                 const PinholeIntrinsics& K, double baseline_m) const;
+                                 const PinholeIntrinsics& K, double baseline_m,
+                                 const std::vector<float>& disparity_guess = {}) const;
   /// Depth from a CV_32FC1 depth image [m] registered to the intensity image.
   std::vector<DepthResult> lookupDepth(const cv::Mat& depth_m, const std::vector<cv::Point2f>& pts,
                                        const PinholeIntrinsics& K) const;
