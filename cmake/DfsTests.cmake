@@ -47,10 +47,14 @@ foreach(src ${DFS_TESTERS})
   list(APPEND DFS_TESTER_TARGETS ${name})
 endforeach()
 
+# Every rostest gets the data folder and a scratch folder for bags made at test time as args.
+set(DFS_TEST_SCRATCH "${CMAKE_BINARY_DIR}/dfs_test_scratch")
+file(MAKE_DIRECTORY ${DFS_TEST_SCRATCH})
 file(GLOB DFS_ROSTESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/rostest/*.test)
 foreach(t ${DFS_ROSTESTS})
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${t})
-  add_rostest(${rel} DEPENDENCIES ${DFS_TESTER_TARGETS} ${DFS_TOOLS})
+  add_rostest(${rel} ARGS data_dir:=${DFS_DATA_DIR} scratch_dir:=${DFS_TEST_SCRATCH}
+              DEPENDENCIES ${DFS_TESTER_TARGETS} ${DFS_TOOLS})
 endforeach()
 
 file(GLOB DFS_BENCHMARKS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/benchmarks/bench_*.cpp)
