@@ -48,6 +48,7 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
   FeatureStats st;
   const int k = opt.half_window;
   std::vector<float> curv, steps;
+  std::vector<unsigned char> brk;
   std::vector<unsigned char> state;
   std::vector<int> order;
   for (const auto& ring : scan.rings) {
@@ -66,17 +67,22 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
         state[j] = kBlocked;
       }
     };
+    // brk[i]: discontinuity between i and i+1 (curvature windows stop there).
+    brk.assign(static_cast<std::size_t>(n), 0);
     for (int i = 0; i + 1 < n; ++i) {
       const ScanPoint& a = ring[i];
       const ScanPoint& b = ring[i + 1];
       const float daz = std::abs(wrapPi(b.azimuth - a.azimuth));
-      if (daz > opt.gap_factor * step) {  // missing returns: no curvature across the gap
-        block(i - k + 1, i + k);
+      if (daz > opt.gap_factor * step) {  // missing returns: neither side is trustworthy
+        brk[i] = 1;
+        block(i - 1, i + 2);
         continue;
       }
       const float jump = b.range - a.range;
       if (std::abs(jump) > opt.occlusion_ratio * std::min(a.range, b.range)) {
-        // The far side may be shadowed by the near object: its points are unreliable.
+        brk[i] = 1;
+        // The far side may be shadowed by the near object: its points are unreliable. The
+        // near side keeps its boundary point, an edge of the foreground object.
         if (jump < 0) {
           block(i - k, i);
         } else {
@@ -102,14 +108,18 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
       const ScanPoint& p = ring[i];
       if (p.range < opt.min_range) continue;
       float sx = 0, sy = 0, sz = 0, sn = 0;
-      for (int j = i - k; j <= i + k; ++j) {
-        if (j == i) continue;
+      int used = 0;
+      auto add = [&](int j) {
         const float dx = ring[j].x - p.x, dy = ring[j].y - p.y, dz = ring[j].z - p.z;
         sx += dx;
         sy += dy;
         sz += dz;
         sn += std::sqrt(dx * dx + dy * dy + dz * dz);
-      }
+        ++used;
+      };
+      for (int j = i - 1; j >= i - k && !brk[j]; --j) add(j);
+      for (int j = i + 1; j <= i + k && !brk[j - 1]; ++j) add(j);
+      if (used < k) continue;  // too close to a discontinuity on both sides
       if (!(sn > 1e-6f)) continue;
       curv[i] = std::sqrt(sx * sx + sy * sy + sz * sz) / sn;
       ++st.candidates;

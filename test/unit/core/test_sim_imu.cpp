@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 using namespace dynamic_fusion_slam::core;
@@ -86,8 +87,9 @@ void checkStrapdown(const TrajectoryOptions& to, const GroundSurface& ground, co
   const Pose3 T_true = traj.state(T).T_world_base * T_base_imu;
   const double pos_err = (p - T_true.translation()).norm();
   const double rot_err = Eigen::AngleAxisd(T_true.linear().transpose() * q.toRotationMatrix()).angle() * 180.0 / M_PI;
-  RecordProperty("position_error_m", std::to_string(pos_err));
-  RecordProperty("rotation_error_deg", std::to_string(rot_err));
+  ::testing::Test::RecordProperty("position_error_m", std::to_string(pos_err));
+  ::testing::Test::RecordProperty("rotation_error_deg", std::to_string(rot_err));
+  std::printf("strapdown after 10 s: position error %.3g m, rotation error %.3g deg\n", pos_err, rot_err);
   EXPECT_LT(pos_err, 0.005) << "position error after 10 s [m]";
   EXPECT_LT(rot_err, 0.05) << "rotation error after 10 s [deg]";
   // The path itself moved a lot (so the test is not trivial).

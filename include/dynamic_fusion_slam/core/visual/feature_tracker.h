@@ -26,9 +26,9 @@ struct FeatureTrackerOptions {
   int min_fast_threshold = 5;      ///< retried in cells that found nothing at fast_threshold
   double min_distance_px = 12.0;   ///< no new feature closer than this to another one
   int border_px = 8;               ///< no features this close to the image border
-  int klt_window = 21;             ///< KLT window side [px], odd
+  int klt_window = 15;             ///< KLT window side [px], odd
   int klt_levels = 3;              ///< pyramid levels above the base
-  int klt_iterations = 30;
+  int klt_iterations = 20;
   double klt_epsilon = 0.01;
   double fb_threshold_px = 0.7;    ///< max forward-backward distance of a kept track [px]
   std::string validate() const;
