@@ -82,7 +82,8 @@ TEST(BadInput, EachKindIsDroppedAndReported) {
   ros::Publisher imu_pub = nh.advertise<sensor_msgs::Imu>("imu/data", 1000);
   ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("odom_in", 100);
   ros::Publisher meas_pub = nh.advertise<dynamic_fusion_slam::SensorMeasurement>("measurements", 100);
-  ASSERT_TRUE(waitFor([&] { return imu_pub.getNumSubscribers() >= 2 && odom_pub.getNumSubscribers() >= 2 &&
+  ASSERT_TRUE(waitFor([&] { // Both nodelets live in one manager: one subscriber link per topic.
+    return imu_pub.getNumSubscribers() >= 1 && odom_pub.getNumSubscribers() >= 1 &&
                                    meas_pub.getNumSubscribers() >= 1; }, 20.0));
 
   double t = 100.0;

@@ -31,8 +31,8 @@ namespace lidar {
 
 /// Thresholds of the degeneracy analysis.
 struct DegeneracyOptions {
-  double degenerate_ratio = 5e-3;   ///< eigenvalue / max below this: degenerate (clamped, remapped)
-  double well_ratio = 5e-2;         ///< eigenvalue / max above this: measure 0
+  double degenerate_ratio = 3e-3;   ///< eigenvalue / max below this: degenerate (clamped, remapped)
+  double well_ratio = 3e-2;         ///< eigenvalue / max above this: measure 0
   double degenerate_variance = 1e2; ///< [m^2] (rad^2 * L^2) variance given to degenerate directions
   double min_residual_sigma = 0.01; ///< [m] floor of the residual sigma used to scale H^-1
   std::string validate() const;     ///< empty when valid
