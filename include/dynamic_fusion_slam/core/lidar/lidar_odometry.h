@@ -1,0 +1,120 @@
+/**
+ * @file lidar_odometry.h
+ * @brief The ROS-free LiDAR front-end: preprocessing, deskew, features, scan-to-local-map
+ * registration, covariance and degeneracy, producing a relative SensorMeasurement per sweep.
+ *
+ * Frames: "odom" is the local odometry frame of this front-end (identity at the first sweep);
+ * the body is the LiDAR frame at the sweep END (t_end = stamp + last point time).
+ * measurement.pose = T_{lidar(t_start)}_{lidar(t_end)}, t_start the end of the previous
+ * accepted sweep; its covariance (x y z rx ry rz) is in the LiDAR frame at t_end.
+ */
+#pragma once
+
+#include "dynamic_fusion_slam/core/lidar/deskew.h"
+#include "dynamic_fusion_slam/core/lidar/feature_extraction.h"
+#include "dynamic_fusion_slam/core/lidar/lidar_types.h"
+#include "dynamic_fusion_slam/core/lidar/local_map.h"
+#include "dynamic_fusion_slam/core/lidar/preprocessing.h"
+#include "dynamic_fusion_slam/core/lidar/registration.h"
+#include "dynamic_fusion_slam/core/types.h"
+
+#include <string>
+#include <vector>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace lidar {
+
+/// Every tunable of the front-end.
+struct LidarOdometryOptions {
+  std::string sensor_id = "lidar";
+  PreprocessOptions preprocess;
+  FeatureOptions features;
+  LocalMapOptions map;
+  RegistrationOptions registration;
+  bool deskew = true;                   ///< deskew with IMU rotation or constant velocity
+  Mat3 R_lidar_imu = Mat3::Identity();  ///< rotation IMU frame -> LiDAR frame (for the gyro)
+  int min_points = 100;                 ///< fewer valid points: sweep dropped
+  int min_features = 30;                ///< fewer planar features: sweep dropped
+  double max_correction_translation = 2.0;  ///< [m] solution this far from the guess: rejected
+  double max_correction_rotation_deg = 30.0;  ///< [deg]
+  double max_time_gap = 1.0;            ///< [s] longer gap: constant-velocity guess reset to 0
+  bool want_registered_scan = false;    ///< build LidarResult::registered_scan (costs a voxel pass)
+  double scan_voxel = 0.2;              ///< [m] voxel of the registered scan
+  std::string validate() const;         ///< empty when valid, otherwise every problem
+};
+
+/// Timings of one process() call [ms].
+struct LidarTiming {
+  double preprocess_ms = 0, deskew_ms = 0, features_ms = 0, registration_ms = 0, map_ms = 0,
+         total_ms = 0;
+};
+
+/// The outcome of one sweep.
+struct LidarResult {
+  bool valid = false;            ///< measurement usable
+  std::string reason;            ///< why not valid ("" when valid)
+  std::string note;              ///< fallbacks used (rings/times recovered, IMU refused, ...)
+  bool map_initialised = false;  ///< this (first) sweep created the local map; no measurement
+  bool keyframe_added = false;
+  SensorMeasurement measurement; ///< kind Lidar, relative; valid mirrors `valid`
+  Pose3 pose_odom = Pose3::Identity();  ///< T_odom_lidar at t_end (last good pose if invalid)
+  Cloud::Ptr registered_scan;    ///< deskewed, voxelised scan in odom (want_registered_scan)
+  PreprocessStats preprocess;
+  FeatureStats features;
+  RegistrationResult registration;
+  LidarTiming timing;
+};
+
+/// LiDAR odometry against a sliding-window local map. Not thread-safe; one instance per sensor.
+class LidarOdometry {
+ public:
+  explicit LidarOdometry(const LidarOdometryOptions& opt = LidarOdometryOptions());
+
+  /// Replaces the options; returns validate()'s message and keeps the old ones when invalid.
+  std::string setOptions(const LidarOdometryOptions& opt);
+  const LidarOdometryOptions& options() const { return opt_; }
+
+  /**
+   * Processes one sweep. @p imu (optional): samples around [stamp, t_end] in the IMU frame
+   * (absolute stamps [s]) for deskew and the rotation guess. @p prediction (optional): the
+   * predicted T_{lidar(lastSweepEnd())}_{lidar(t_end)}; otherwise constant velocity.
+   * Bad input returns valid=false with a reason; the state and the map stay untouched.
+   */
+  LidarResult process(const LidarSweep& sweep, const std::vector<ImuSample>* imu = nullptr,
+                      const Pose3* prediction = nullptr);
+
+  /// Forgets the map, the pose and the velocity.
+  void reset();
+
+  const LocalMap& localMap() const { return map_; }
+  Pose3 pose() const { return pose_; }               ///< T_odom_lidar at lastSweepEnd()
+  double lastSweepEnd() const { return last_t_end_; } ///< [s]
+  bool initialised() const { return initialised_; }
+
+ private:
+  LidarResult invalid(LidarResult r, const std::string& why);
+  LidarOdometryOptions opt_;
+  std::string options_error_;
+  LocalMap map_;
+  bool initialised_ = false;
+  double last_stamp_ = 0.0;
+  double last_t_end_ = 0.0;
+  Pose3 pose_ = Pose3::Identity();
+  bool have_velocity_ = false;
+  Pose3 last_rel_ = Pose3::Identity();
+  double last_dt_ = 0.0;
+  int dropouts_ = 0;
+};
+
+/**
+ * Scan-to-scan registration of two sweeps with the same machinery (rings recovered, features,
+ * no deskew): the target's dense feature sets become a FeatureMap, the source's selected
+ * features are registered to it. Returns T_target_source.
+ */
+RegistrationResult registerSweeps(const LidarSweep& source, const LidarSweep& target,
+                                  const Pose3& initial, const LidarOdometryOptions& opt);
+
+}  // namespace lidar
+}  // namespace core
+}  // namespace dynamic_fusion_slam

@@ -1,0 +1,267 @@
+#include "dynamic_fusion_slam/core/lidar/lidar_odometry.h"
+
+#include "dynamic_fusion_slam/core/imu/strapdown.h"
+
+#include <pcl/common/transforms.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace lidar {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+bool isRigid(const Pose3& T) {
+  if (!T.matrix().allFinite()) return false;
+  const Mat3 R = T.linear();
+  return (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6 && R.determinant() > 0.0;
+}
+void appendNote(std::string* note, const std::string& s) {
+  if (s.empty()) return;
+  if (!note->empty()) *note += "; ";
+  *note += s;
+}
+}  // namespace
+
+std::string LidarOdometryOptions::validate() const {
+  std::ostringstream s;
+  if (sensor_id.empty()) s << "sensor_id must not be empty; ";
+  s << preprocess.validate() << features.validate() << map.validate() << registration.validate();
+  const Mat3 R = R_lidar_imu;
+  if (!R.allFinite() || (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+      R.determinant() < 0.0) {
+    s << "R_lidar_imu must be a rotation matrix; ";
+  }
+  if (min_points < 10) s << "min_points must be >= 10; ";
+  if (min_features < registration.min_correspondences) s << "min_features must be >= registration.min_correspondences; ";
+  if (!(max_correction_translation > 0.0) || !(max_correction_rotation_deg > 0.0)) {
+    s << "max_correction_* must be > 0; ";
+  }
+  if (!(max_time_gap > 0.0)) s << "max_time_gap must be > 0; ";
+  if (!(scan_voxel >= 0.0)) s << "scan_voxel must be >= 0; ";
+  return s.str();
+}
+
+LidarOdometry::LidarOdometry(const LidarOdometryOptions& opt) : opt_(opt), map_(opt.map) {
+  options_error_ = opt_.validate();
+}
+
+std::string LidarOdometry::setOptions(const LidarOdometryOptions& opt) {
+  const std::string err = opt.validate();
+  if (!err.empty()) return err;
+  opt_ = opt;
+  options_error_.clear();
+  map_.setOptions(opt.map);
+  return "";
+}
+
+void LidarOdometry::reset() {
+  map_.reset();
+  initialised_ = false;
+  pose_ = Pose3::Identity();
+  have_velocity_ = false;
+  last_rel_ = Pose3::Identity();
+  last_dt_ = 0.0;
+  dropouts_ = 0;
+}
+
+LidarResult LidarOdometry::invalid(LidarResult r, const std::string& why) {
+  r.valid = false;
+  r.reason = why;
+  r.measurement.valid = false;
+  r.pose_odom = pose_;
+  ++dropouts_;
+  return r;
+}
+
+LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<ImuSample>* imu,
+                                   const Pose3* prediction) {
+  const auto t0 = Clock::now();
+  LidarResult r;
+  r.measurement.sensor_id = opt_.sensor_id;
+  r.measurement.kind = SensorKind::Lidar;
+  r.measurement.absolute = false;
+  r.measurement.valid = false;
+  r.pose_odom = pose_;
+  if (!options_error_.empty()) return invalid(r, "invalid options: " + options_error_);
+  if (!std::isfinite(sweep.stamp)) return invalid(r, "non-finite sweep stamp");
+  if (initialised_) {
+    if (sweep.stamp == last_stamp_) return invalid(r, "duplicate sweep stamp");
+    if (sweep.stamp < last_stamp_) return invalid(r, "non-monotonic sweep stamp (older than the previous)");
+  }
+
+  // --- preprocessing ----------------------------------------------------------------------
+  OrganizedScan scan;
+  std::string why;
+  const bool organised = organizeSweep(sweep, opt_.preprocess, &scan, &r.preprocess, &why);
+  appendNote(&r.note, r.preprocess.note);
+  r.timing.preprocess_ms = msSince(t0);
+  if (!organised) return invalid(r, why);
+  if (static_cast<int>(r.preprocess.kept_points) < opt_.min_points) {
+    std::ostringstream s;
+    s << "too few valid points (" << r.preprocess.kept_points << " of " << r.preprocess.input_points << ")";
+    return invalid(r, s.str());
+  }
+  const double t_end = sweep.stamp + scan.duration;
+  if (initialised_ && !(t_end > last_t_end_)) return invalid(r, "sweep ends before the previous one");
+  r.measurement.t_start = initialised_ ? last_t_end_ : t_end;
+  r.measurement.t_end = t_end;
+
+  // --- motion guess over [last_t_end, t_end] --------------------------------------------
+  const double dt = initialised_ ? t_end - last_t_end_ : 0.0;
+  Pose3 guess = Pose3::Identity();
+  bool have_guess = false;
+  if (prediction != nullptr) {
+    if (isRigid(*prediction)) {
+      guess = *prediction;
+      have_guess = true;
+    } else {
+      appendNote(&r.note, "prediction not a finite rigid transform: ignored");
+    }
+  }
+  if (!have_guess && initialised_ && have_velocity_ && dt < opt_.max_time_gap && last_dt_ > 0.0) {
+    guess = scaleMotion(last_rel_, dt / last_dt_);
+    have_guess = true;
+  }
+  if (initialised_ && imu != nullptr && prediction == nullptr) {
+    SweepMotion gap;
+    std::string imu_why;
+    if (SweepMotion::fromImu(*imu, last_t_end_, dt, opt_.R_lidar_imu, guess.translation(), &gap, &imu_why)) {
+      guess.linear() = gap.startToEnd().linear();  // gyro rotation beats constant velocity
+      have_guess = true;
+    }
+  }
+
+  // --- deskew to the sweep end ------------------------------------------------------------
+  const auto t1 = Clock::now();
+  if (opt_.deskew && scan.duration > 0.0) {
+    const double frac = dt > 0.0 ? scan.duration / dt : 0.0;
+    const Pose3 sweep_motion = have_guess ? scaleMotion(guess, frac) : Pose3::Identity();
+    SweepMotion m;
+    bool done = false;
+    if (imu != nullptr) {
+      std::string imu_why;
+      done = SweepMotion::fromImu(*imu, sweep.stamp, scan.duration, opt_.R_lidar_imu,
+                                  sweep_motion.translation(), &m, &imu_why);
+      if (!done) appendNote(&r.note, "IMU deskew refused (" + imu_why + "): constant velocity");
+    }
+    if (!done && have_guess) {
+      m = SweepMotion::constantVelocity(sweep_motion, scan.duration);
+      done = true;
+    }
+    if (done) deskewToEnd(&scan, m);
+  }
+  r.timing.deskew_ms = msSince(t1);
+
+  // --- features ---------------------------------------------------------------------------
+  const auto t2 = Clock::now();
+  const FeatureSet feats = extractFeatures(scan, opt_.features, &r.features);
+  r.timing.features_ms = msSince(t2);
+  if (static_cast<int>(feats.planes->size()) < opt_.min_features) {
+    std::ostringstream s;
+    s << "too few planar features (" << feats.planes->size() << ")";
+    return invalid(r, s.str());
+  }
+
+  // --- first sweep: initialise the map -----------------------------------------------------
+  if (!initialised_ || map_.empty()) {
+    const auto t4 = Clock::now();
+    if (!map_.addKeyframe(pose_, feats)) return invalid(r, "map initialisation refused the features");
+    r.timing.map_ms = msSince(t4);
+    initialised_ = true;
+    last_stamp_ = sweep.stamp;
+    last_t_end_ = t_end;
+    have_velocity_ = false;
+    r.map_initialised = true;
+    r.keyframe_added = true;
+    r.reason = "first sweep: local map initialised (no relative measurement yet)";
+    r.pose_odom = pose_;
+    r.timing.total_ms = msSince(t0);
+    return r;
+  }
+
+  // --- registration -----------------------------------------------------------------------
+  const auto t3 = Clock::now();
+  const Pose3 initial = pose_ * guess;
+  r.registration = registerFeatures(feats, map_.map(), initial, opt_.registration);
+  r.timing.registration_ms = msSince(t3);
+  if (!r.registration.ok) return invalid(r, "registration failed: " + r.registration.reason);
+  const Pose3 T = r.registration.T_target_source;
+  const Pose3 corr = initial.inverse() * T;
+  if (!isRigid(T) || corr.translation().norm() > opt_.max_correction_translation ||
+      logSO3(corr.linear()).norm() > opt_.max_correction_rotation_deg * M_PI / 180.0) {
+    return invalid(r, "registration moved implausibly far from the guess");
+  }
+  if (!r.registration.covariance.allFinite()) return invalid(r, "non-finite covariance");
+
+  const Pose3 rel = pose_.inverse() * T;
+  r.valid = true;
+  r.measurement.valid = true;
+  r.measurement.pose = rel;
+  r.measurement.covariance = r.registration.covariance;
+  QualityFigures& q = r.measurement.quality;
+  q.feature_count = static_cast<int>(feats.edges->size() + feats.planes->size());
+  q.tracked_count = r.registration.edge_correspondences + r.registration.plane_correspondences;
+  q.inlier_ratio = r.registration.inlier_ratio;
+  q.residual_rms = r.registration.residual_rms;
+  q.hessian_eigenvalues = r.registration.analysis.eigenvalues;
+  q.degeneracy = r.registration.analysis.degeneracy;
+  q.degenerate_direction = r.registration.analysis.degenerate_direction;
+  q.dropout_count = dropouts_;
+  dropouts_ = 0;
+
+  last_rel_ = rel;
+  last_dt_ = dt;
+  have_velocity_ = dt < opt_.max_time_gap;
+  pose_ = T;
+  last_stamp_ = sweep.stamp;
+  last_t_end_ = t_end;
+  r.pose_odom = T;
+
+  const auto t4 = Clock::now();
+  if (map_.needsKeyframe(T)) r.keyframe_added = map_.addKeyframe(T, feats);
+  if (opt_.want_registered_scan) {
+    r.registered_scan.reset(new Cloud);
+    pcl::transformPointCloud(*voxelDownsample(*toCloud(scan), opt_.scan_voxel), *r.registered_scan,
+                             Eigen::Affine3f(T.matrix().cast<float>()));
+  }
+  r.timing.map_ms = msSince(t4);
+  r.timing.total_ms = msSince(t0);
+  return r;
+}
+
+RegistrationResult registerSweeps(const LidarSweep& source, const LidarSweep& target, const Pose3& initial,
+                                  const LidarOdometryOptions& opt) {
+  RegistrationResult res;
+  const std::string err = opt.validate();
+  if (!err.empty()) {
+    res.reason = "invalid options: " + err;
+    return res;
+  }
+  OrganizedScan s, t;
+  PreprocessStats st;
+  std::string why;
+  if (!organizeSweep(source, opt.preprocess, &s, &st, &why)) {
+    res.reason = "source: " + why;
+    return res;
+  }
+  if (!organizeSweep(target, opt.preprocess, &t, &st, &why)) {
+    res.reason = "target: " + why;
+    return res;
+  }
+  const FeatureSet fs = extractFeatures(s, opt.features);
+  const FeatureSet ft = extractFeatures(t, opt.features);
+  FeatureMap map;
+  map.build(voxelDownsample(*ft.map_edges, opt.map.edge_voxel), voxelDownsample(*ft.map_planes, opt.map.plane_voxel));
+  return registerFeatures(fs, map, initial, opt.registration);
+}
+
+}  // namespace lidar
+}  // namespace core
+}  // namespace dynamic_fusion_slam
