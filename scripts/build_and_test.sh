@@ -18,6 +18,14 @@ dfs_log "running ctest (unit tests, rostests)"
 (cd "${DFS_WS}/build" && ctest --output-on-failure -j1) || status=1
 
 dfs_log "cross-checking ATE against evo"
+# evo (PyPI) in a venv of its own; without it the cross-check reports SKIPPED.
+evo_venv="${DFS_EVO_VENV:-${TMPDIR:-/tmp}/dfs_evo_venv}"
+if [ ! -x "${evo_venv}/bin/evo_ape" ]; then
+  dfs_log "installing evo into ${evo_venv}"
+  (/usr/bin/python3 -m venv "${evo_venv}" && "${evo_venv}/bin/pip" install -q evo) ||
+    dfs_log "evo could not be installed; the cross-check will be skipped"
+fi
+export EVO_APE="${evo_venv}/bin/evo_ape"
 evo_log="${DFS_WS}/evo_check.log"
 if bash "${DFS_ROOT}/test/evo/compare_with_evo.sh" \
     "${DFS_WS}/devel/lib/dynamic_fusion_slam/evaluate_trajectory" > "${evo_log}" 2>&1; then

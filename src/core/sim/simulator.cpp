@@ -112,6 +112,26 @@ RgbdFrame Simulator::rgbdFrame(double t, double exposure_factor) {
   return f;
 }
 
+LidarScan Simulator::castSweep(double t0) {
+  LidarEffects fx;
+  if (const FaultSpec* f = faults_.active(FaultKind::Fog, "lidar", t0)) fx.fog_visibility = f->magnitude;
+  if (const FaultSpec* f = faults_.active(FaultKind::NoiseBurst, "lidar", t0)) fx.noise_scale = f->magnitude;
+  return lidar_.scan(*world_, *trajectory_, t0, fx);
+}
+
+void Simulator::launchLidar(double t0) {
+  if (pending_t0_ >= 0.0) return;
+  if (faults_.isActive(FaultKind::Dropout, "lidar", t0)) return;
+  if (faults_.isActive(FaultKind::Frozen, "lidar", t0) && have_last_scan_) return;
+  pending_t0_ = t0;
+  pending_scan_ = std::async(std::launch::async, [this, t0]() {
+    const auto start = std::chrono::steady_clock::now();
+    LidarScan s = castSweep(t0);
+    pending_seconds_ = seconds(start);
+    return s;
+  });
+}
+
 void Simulator::processLidar(double t0, SimSink& sink, SimStats& stats) {
   if (faults_.isActive(FaultKind::Dropout, "lidar", t0)) return;
   const double offset = timeOffset("lidar", t0);
@@ -122,12 +142,16 @@ void Simulator::processLidar(double t0, SimSink& sink, SimStats& stats) {
     ++stats.lidar;
     return;
   }
-  LidarEffects fx;
-  if (const FaultSpec* f = faults_.active(FaultKind::Fog, "lidar", t0)) fx.fog_visibility = f->magnitude;
-  if (const FaultSpec* f = faults_.active(FaultKind::NoiseBurst, "lidar", t0)) fx.noise_scale = f->magnitude;
-  const auto start = std::chrono::steady_clock::now();
-  LidarScan scan = lidar_.scan(*world_, *trajectory_, t0, fx);
-  stats.lidar_seconds += seconds(start);
+  LidarScan scan;
+  if (pending_t0_ == t0 && pending_scan_.valid()) {
+    scan = pending_scan_.get();
+    stats.lidar_seconds += pending_seconds_;
+  } else {
+    const auto start = std::chrono::steady_clock::now();
+    scan = castSweep(t0);
+    stats.lidar_seconds += seconds(start);
+  }
+  pending_t0_ = -1.0;
   scan.stamp = t0 + offset;
   last_scan_ = scan;
   have_last_scan_ = true;
@@ -209,6 +233,11 @@ SimStats Simulator::run(SimSink& sink) {
       }
     }
     if (best < 0) break;
+    // Cast the next sweep in the background as soon as it has started.
+    if (enabled[kLidar] && next(kLidar) < std::numeric_limits<double>::infinity()) {
+      const double sweep_start = index[kLidar] / rates[kLidar];
+      if (sweep_start <= best_t + eps) launchLidar(sweep_start);
+    }
     const double stamp = index[best] / rates[best];
     ++index[best];
     switch (best) {

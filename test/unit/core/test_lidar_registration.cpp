@@ -122,7 +122,8 @@ TEST(LidarRegistration, CorridorFlagsAxisAndInflatesCovariance) {
   EXPECT_GT(r.measurement.covariance(0, 0), 1.0);  // >= 1 m^2 along the corridor
   EXPECT_GT(r.measurement.covariance(0, 0), 100.0 * r.measurement.covariance(1, 1));
   const Vec3 d = q.degenerate_direction;
-  EXPECT_GT(d.transpose() * r.measurement.covariance.topLeftCorner<3, 3>() * d, 0.5 * o.registration.degeneracy.degenerate_variance);
+  const double var_along = d.dot(r.measurement.covariance.topLeftCorner<3, 3>() * d);
+  EXPECT_GT(var_along, 0.5 * o.registration.degeneracy.degenerate_variance);
   // The solution did not wander along x: it kept the prediction there ...
   EXPECT_NEAR(r.measurement.pose.translation().x(), pred.translation().x(), 0.02);
   // ... and recovered the constrained directions.

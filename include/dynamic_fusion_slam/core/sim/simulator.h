@@ -21,6 +21,7 @@
 #include "dynamic_fusion_slam/core/sim/wheel_odometry_simulator.h"
 #include "dynamic_fusion_slam/core/sim/world.h"
 
+#include <future>
 #include <memory>
 
 namespace dynamic_fusion_slam {
@@ -72,6 +73,9 @@ class Simulator {
  private:
   void processCamera(double t, SimSink& sink, SimStats& stats);
   void processLidar(double t0, SimSink& sink, SimStats& stats);
+  /// Start casting the sweep starting at t0 on a worker thread (overlaps camera rendering).
+  void launchLidar(double t0);
+  LidarScan castSweep(double t0);
   double timeOffset(const std::string& sensor, double t) const;
 
   ScenarioOptions scenario_;
@@ -89,6 +93,9 @@ class Simulator {
   RgbdFrame last_rgbd_;
   LidarScan last_scan_;
   bool have_last_camera_ = false, have_last_scan_ = false;
+  std::future<LidarScan> pending_scan_;  ///< sweep being cast in the background
+  double pending_t0_ = -1.0;
+  double pending_seconds_ = 0.0;
 };
 
 }  // namespace sim
