@@ -50,6 +50,20 @@ endforeach()
 # Every rostest gets the data folder and a scratch folder for bags made at test time as args.
 set(DFS_TEST_SCRATCH "${CMAKE_BINARY_DIR}/dfs_test_scratch")
 file(MAKE_DIRECTORY ${DFS_TEST_SCRATCH})
+# Short simulated bags the rostests play, made when the tests are built.
+set(DFS_TEST_BAGS "")
+if(TARGET simulate)
+  set(bag ${DFS_TEST_SCRATCH}/indoor_hall_short.bag)
+  add_custom_command(OUTPUT ${bag}
+    COMMAND simulate --scenario ${PROJECT_SOURCE_DIR}/scenarios/indoor_hall.yaml --out ${bag}
+            --duration 6
+    DEPENDS simulate ${PROJECT_SOURCE_DIR}/scenarios/indoor_hall.yaml
+    COMMENT "simulating the rostests' bag")
+  list(APPEND DFS_TEST_BAGS ${bag})
+endif()
+add_custom_target(${PROJECT_NAME}_test_bags DEPENDS ${DFS_TEST_BAGS})
+add_dependencies(tests ${PROJECT_NAME}_test_bags)
+
 file(GLOB DFS_ROSTESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/rostest/*.test)
 foreach(t ${DFS_ROSTESTS})
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${t})
