@@ -63,6 +63,8 @@ std::string LidarOdometry::setOptions(const LidarOdometryOptions& opt) {
 
 void LidarOdometry::reset() {
   map_.reset();
+  map_needs_redeskew_ = false;
+  init_scan_ = OrganizedScan();
   initialised_ = false;
   pose_ = Pose3::Identity();
   have_velocity_ = false;
@@ -140,6 +142,7 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
 
   // --- deskew to the sweep end ------------------------------------------------------------
   const auto t1 = Clock::now();
+  bool deskewed = false;
   if (opt_.deskew && scan.duration > 0.0) {
     const double frac = dt > 0.0 ? scan.duration / dt : 0.0;
     const Pose3 sweep_motion = have_guess ? scaleMotion(guess, frac) : Pose3::Identity();
@@ -156,12 +159,13 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
       done = true;
     }
     if (done) deskewToEnd(&scan, m);
+    deskewed = done;
   }
   r.timing.deskew_ms = msSince(t1);
 
   // --- features ---------------------------------------------------------------------------
   const auto t2 = Clock::now();
-  const FeatureSet feats = extractFeatures(scan, opt_.features, &r.features);
+  FeatureSet feats = extractFeatures(scan, opt_.features, &r.features);
   r.timing.features_ms = msSince(t2);
   if (static_cast<int>(feats.planes->size()) < opt_.min_features) {
     std::ostringstream s;
@@ -173,6 +177,8 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
   if (!initialised_ || map_.empty()) {
     const auto t4 = Clock::now();
     if (!map_.addKeyframe(pose_, feats)) return invalid(r, "map initialisation refused the features");
+    map_needs_redeskew_ = opt_.deskew && !deskewed && scan.duration > 0.0;
+    if (map_needs_redeskew_) init_scan_ = scan;
     r.timing.map_ms = msSince(t4);
     initialised_ = true;
     last_stamp_ = sweep.stamp;
@@ -190,6 +196,27 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
   const auto t3 = Clock::now();
   const Pose3 initial = pose_ * guess;
   r.registration = registerFeatures(feats, map_.map(), initial, opt_.registration);
+  if (r.registration.ok && map_needs_redeskew_ && !deskewed && dt > 0.0) {
+    // First velocity: deskew the first sweep and this one with it, rebuild, register again.
+    const Pose3 rel0 = pose_.inverse() * r.registration.T_target_source;
+    OrganizedScan first = init_scan_;
+    deskewToEnd(&first, SweepMotion::constantVelocity(scaleMotion(rel0, first.duration / dt), first.duration));
+    const FeatureSet f0 = extractFeatures(first, opt_.features);
+    LocalMap rebuilt(opt_.map);
+    if (rebuilt.addKeyframe(pose_, f0)) {
+      deskewToEnd(&scan, SweepMotion::constantVelocity(scaleMotion(rel0, scan.duration / dt), scan.duration));
+      FeatureSet f1 = extractFeatures(scan, opt_.features, &r.features);
+      RegistrationResult again = registerFeatures(f1, rebuilt.map(), r.registration.T_target_source, opt_.registration);
+      if (again.ok && static_cast<int>(f1.planes->size()) >= opt_.min_features) {
+        map_ = rebuilt;
+        r.registration = again;
+        feats = f1;
+        appendNote(&r.note, "first sweep re-deskewed with the first velocity");
+      }
+    }
+    map_needs_redeskew_ = false;
+    init_scan_ = OrganizedScan();
+  }
   r.timing.registration_ms = msSince(t3);
   if (!r.registration.ok) return invalid(r, "registration failed: " + r.registration.reason);
   const Pose3 T = r.registration.T_target_source;

@@ -105,6 +105,10 @@ class LidarOdometry {
   Pose3 last_rel_ = Pose3::Identity();
   double last_dt_ = 0.0;
   int dropouts_ = 0;
+  // The first sweep is mapped before any motion is known; it is kept to be deskewed and the
+  // map rebuilt once the first registration gives a velocity.
+  bool map_needs_redeskew_ = false;
+  OrganizedScan init_scan_;
 };
 
 /**

@@ -1,0 +1,208 @@
+// LidarOdometry: bad input never throws, never corrupts the map; fallbacks for missing
+// fields; options validation; a moving sequence with motion distortion.
+#include "dynamic_fusion_slam/core/imu/strapdown.h"
+#include "dynamic_fusion_slam/core/lidar/lidar_odometry.h"
+
+#include "core/test_lidar_synthetic.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+using namespace dynamic_fusion_slam::core;
+using namespace dynamic_fusion_slam::core::lidar;
+
+namespace {
+
+struct Fixture : public ::testing::Test {
+  void SetUp() override {
+    opt.deskew = false;  // static sweeps
+    odo.reset(new LidarOdometry(opt));
+    sensor.noise = 0.003;
+    good0 = dfs_test::simulateSweep(world, sensor, dfs_test::staticPose(Pose3::Identity()), 5.0);
+    sensor.seed = 3;
+    good1 = dfs_test::simulateSweep(world, sensor, dfs_test::staticPose(dfs_test::makePose(0.2, 0.05, 0, 0.02)), 5.1);
+    ASSERT_TRUE(odo->process(good0).map_initialised);
+    kf0 = odo->localMap().keyframeCount();
+    planes0 = odo->localMap().planeCloud()->size();
+    pose0 = odo->pose();
+  }
+  void expectUntouched() {
+    EXPECT_EQ(odo->localMap().keyframeCount(), kf0);
+    EXPECT_EQ(odo->localMap().planeCloud()->size(), planes0);
+    EXPECT_TRUE(odo->pose().isApprox(pose0));
+  }
+  dfs_test::World world = dfs_test::roomWorld();
+  dfs_test::SensorModel sensor;
+  LidarOdometryOptions opt;
+  std::unique_ptr<LidarOdometry> odo;
+  LidarSweep good0, good1;
+  std::size_t kf0 = 0, planes0 = 0;
+  Pose3 pose0;
+};
+
+}  // namespace
+
+TEST_F(Fixture, EmptySweep) {
+  LidarSweep s;
+  s.stamp = 5.1;
+  const LidarResult r = odo->process(s);
+  EXPECT_FALSE(r.valid);
+  EXPECT_FALSE(r.measurement.valid);
+  EXPECT_NE(r.reason.find("empty"), std::string::npos) << r.reason;
+  expectUntouched();
+}
+
+TEST_F(Fixture, AllNaN) {
+  LidarSweep s = good1;
+  for (auto& p : s.points) p.x = std::numeric_limits<float>::quiet_NaN();
+  const LidarResult r = odo->process(s);
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.reason.find("NaN"), std::string::npos) << r.reason;
+  expectUntouched();
+  // Inf too.
+  for (auto& p : s.points) p.x = std::numeric_limits<float>::infinity();
+  EXPECT_FALSE(odo->process(s).valid);
+  expectUntouched();
+}
+
+TEST_F(Fixture, AbsurdRanges) {
+  LidarSweep s = good1;
+  for (auto& p : s.points) {
+    p.x *= 1e4f;
+    p.y *= 1e4f;
+    p.z *= 1e4f;
+  }
+  const LidarResult r = odo->process(s);
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.reason.find("out of range"), std::string::npos) << r.reason;
+  expectUntouched();
+}
+
+TEST_F(Fixture, DuplicateAndNonMonotonicStamps) {
+  LidarSweep s = good1;
+  s.stamp = good0.stamp;
+  LidarResult r = odo->process(s);
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.reason.find("duplicate"), std::string::npos) << r.reason;
+  s.stamp = good0.stamp - 1.0;
+  r = odo->process(s);
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.reason.find("non-monotonic"), std::string::npos) << r.reason;
+  s.stamp = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(odo->process(s).valid);
+  expectUntouched();
+  // The next good sweep works and reports the 3 dropouts.
+  r = odo->process(good1);
+  ASSERT_TRUE(r.valid) << r.reason;
+  EXPECT_EQ(r.measurement.quality.dropout_count, 3);
+  EXPECT_NEAR(r.measurement.pose.translation().x(), 0.2, 0.01);
+  EXPECT_NEAR(r.measurement.t_start, good0.stamp + 0.1 * 1799 / 1800, 1e-6);
+}
+
+TEST_F(Fixture, MissingRingAndTimeFieldsUseFallbacks) {
+  LidarSweep s = good1;
+  s.has_ring = false;
+  s.has_time = false;
+  for (auto& p : s.points) {
+    p.ring = 999;  // garbage that must not be read
+    p.time = -5.f;
+  }
+  const LidarResult r = odo->process(s);
+  ASSERT_TRUE(r.valid) << r.reason;
+  EXPECT_TRUE(r.preprocess.ring_recovered);
+  EXPECT_TRUE(r.preprocess.time_recovered);
+  EXPECT_NE(r.note.find("ring"), std::string::npos);
+  EXPECT_NEAR(r.measurement.pose.translation().x(), 0.2, 0.02);
+}
+
+TEST_F(Fixture, GarbageTimesAndRingsWithFieldsPresent) {
+  LidarSweep s = good1;
+  for (std::size_t i = 0; i < s.points.size(); i += 7) s.points[i].time = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < s.points.size(); i += 11) s.points[i].ring = 60000;
+  const LidarResult r = odo->process(s);
+  ASSERT_TRUE(r.valid) << r.reason;
+  EXPECT_TRUE(r.preprocess.time_recovered);
+  EXPECT_GT(r.preprocess.bad_ring, 0u);
+}
+
+TEST_F(Fixture, TooFewPointsAndFeatures) {
+  LidarSweep s = good1;
+  s.points.resize(50);
+  const LidarResult r = odo->process(s);
+  EXPECT_FALSE(r.valid);
+  expectUntouched();
+}
+
+TEST_F(Fixture, BadPredictionAndImuIgnored) {
+  Pose3 bad = Pose3::Identity();
+  bad.matrix()(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  std::vector<ImuSample> imu(3);
+  imu[0].t = 5.0;
+  imu[1].t = 4.0;  // out of order
+  imu[2].t = 6.0;
+  LidarOdometryOptions o = opt;
+  o.deskew = true;
+  ASSERT_EQ(odo->setOptions(o), "");
+  const LidarResult r = odo->process(good1, &imu, &bad);
+  ASSERT_TRUE(r.valid) << r.reason;
+  EXPECT_NE(r.note.find("prediction"), std::string::npos) << r.note;
+  EXPECT_NE(r.note.find("IMU"), std::string::npos) << r.note;
+}
+
+TEST(LidarOdometryOptions, Validate) {
+  LidarOdometryOptions o;
+  EXPECT_EQ(o.validate(), "");
+  o.preprocess.max_range = 0.1;
+  o.features.edge_threshold = 0.01;
+  o.registration.knn = 1;
+  o.R_lidar_imu(0, 0) = 2.0;
+  const std::string e = o.validate();
+  EXPECT_NE(e.find("max_range"), std::string::npos);
+  EXPECT_NE(e.find("threshold"), std::string::npos);
+  EXPECT_NE(e.find("knn"), std::string::npos);
+  EXPECT_NE(e.find("R_lidar_imu"), std::string::npos);
+  LidarOdometry odo(o);
+  const LidarResult r = odo.process(LidarSweep());
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.reason.find("invalid options"), std::string::npos);
+  EXPECT_NE(odo.setOptions(o), "");
+}
+
+TEST(LidarOdometrySequence, MovingSensorWithDistortionAndConstantVelocity) {
+  // 1 m/s forward and 0.3 rad/s yaw during every sweep: distortion the deskew must remove.
+  const auto world = dfs_test::roomWorld();
+  dfs_test::SensorModel s;
+  s.noise = 0.003;
+  const double v = 1.0, w = 0.3;
+  auto truth = [&](double t) { return dfs_test::makePose(-3.0 + v * t, -1.0, 0.0, w * t); };
+  LidarOdometry odo;
+  Pose3 first_end = Pose3::Identity();
+  int valid = 0;
+  double max_err = 0.0;
+  for (int k = 0; k < 30; ++k) {
+    const double t0 = 0.1 * k;
+    s.seed = 10 + k;
+    const auto sw = dfs_test::simulateSweep(world, s, [&](double tau) { return truth(t0 + tau); }, t0);
+    const LidarResult r = odo.process(sw);
+    const double t_end = t0 + 0.1 * 1799 / 1800;
+    if (k == 0) {
+      ASSERT_TRUE(r.map_initialised);
+      first_end = truth(t_end);
+      continue;
+    }
+    ASSERT_TRUE(r.valid) << k << ": " << r.reason;
+    ++valid;
+    const Pose3 expect = first_end.inverse() * truth(t_end);
+    const double err = (expect.inverse() * r.pose_odom).translation().norm();
+    max_err = std::max(max_err, err);
+    if (std::getenv("DFS_VERBOSE")) std::printf("k %d err %.4f kf %d note %s\n", k, err, r.keyframe_added, r.note.c_str());
+    EXPECT_LT(r.timing.total_ms, 1e4);
+  }
+  std::printf("sequence: %d valid sweeps, max position error %.4f m over %.2f m\n", valid, max_err, 2.9 * v);
+  EXPECT_EQ(valid, 29);
+  EXPECT_LT(max_err, 0.05);
+  EXPECT_GE(odo.localMap().keyframeCount(), 2u);
+}
