@@ -37,6 +37,7 @@ std::string VisualOdometryOptions::validate() const {
   if (!(max_speed_mps > 0.0)) os << "max_speed_mps must be > 0; ";
   if (!(max_rotation_rate > 0.0)) os << "max_rotation_rate must be > 0; ";
   if (max_dropped_frames < 0) os << "max_dropped_frames must be >= 0; ";
+  if (!(max_stereo_offset_s >= 0.0)) os << "max_stereo_offset_s must be >= 0; ";
   os << prefixed("tracker: ", tracker.validate()) << prefixed("stereo: ", stereo.validate())
      << prefixed("motion: ", motion.validate()) << prefixed("keyframe: ", keyframe.validate())
      << prefixed("quality: ", quality.validate());
@@ -158,6 +159,23 @@ VisualOdometryResult VisualOdometry::processStereo(double t, const cv::Mat& left
   res = processFrame(t, rect, r, res);
   res.timing.total_ms = msSince(t0);
   return res;
+}
+
+VisualOdometryResult VisualOdometry::processStereo(double t_left, double t_right,
+                                                   const cv::Mat& left, const cv::Mat& right) {
+  if (!(std::abs(t_left - t_right) <= options_.max_stereo_offset_s)) {
+    VisualOdometryResult res;
+    res.measurement.sensor_id = options_.sensor_id;
+    res.measurement.kind = SensorKind::Stereo;
+    res.measurement.valid = false;
+    res.measurement.t_start = has_frame_ ? last_t_ : t_left;
+    res.measurement.t_end = t_left;
+    std::ostringstream os;
+    os << "unsynchronised stereo pair (|t_left - t_right| = " << std::abs(t_left - t_right)
+       << " s > " << options_.max_stereo_offset_s << " s)";
+    return reject(res, os.str());
+  }
+  return processStereo(t_left, left, right);
 }
 
 VisualOdometryResult VisualOdometry::processRgbd(double t, const cv::Mat& image,

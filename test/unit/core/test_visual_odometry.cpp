@@ -249,17 +249,18 @@ TEST_F(VisualOdometryTest, BadInputIsRejectedAndStateKept) {
   expectRejected(vo.processStereo(kDt, L, R), "duplicate or out of order");
   expectRejected(vo.processStereo(0.01, L, R), "duplicate or out of order");
   expectRejected(vo.processStereo(std::nan(""), L, R), "not finite");
+  expectRejected(vo.processStereo(0.11, 0.13, L, R), "unsynchronised");
   // Colour is converted (explicitly allowed by default): frame 2 as BGR is accepted.
   cv::Mat lc, rc;
   cv::cvtColor(L, lc, cv::COLOR_GRAY2BGR);
   cv::cvtColor(R, rc, cv::COLOR_GRAY2BGR);
-  const v::VisualOdometryResult ok = vo.processStereo(0.11, lc, rc);
+  const v::VisualOdometryResult ok = vo.processStereo(0.11, 0.1105, lc, rc);
   ASSERT_TRUE(ok.measurement.valid) << ok.reason;
   // State kept: the motion is from frame 1 (the last accepted) to frame 2.
   EXPECT_DOUBLE_EQ(ok.measurement.t_start, kDt);
   const Pose3 truth = truePose(1).inverse() * truePose(2);
   EXPECT_LT((truth.inverse() * ok.measurement.pose).translation().norm(), 0.003);
-  EXPECT_EQ(ok.measurement.quality.dropout_count, 10);
+  EXPECT_EQ(ok.measurement.quality.dropout_count, 11);
 
   // Colour rejected when conversion is disabled.
   v::VisualOdometryOptions strict;

@@ -54,6 +54,7 @@ struct VisualOdometryOptions {
   /// fails is dropped, keeping tracks and keyframe, up to this many in a row; then the
   /// front-end re-initialises on the current frame.
   int max_dropped_frames = 10;
+  double max_stereo_offset_s = 0.003;  ///< max |t_left - t_right| of a stereo pair [s]
   /// Empty when usable, else every problem found (also those of the nested options).
   std::string validate() const;
 };
@@ -104,6 +105,10 @@ class VisualOdometry {
    * allowed), same size as the calibration. @param t stamp [s], strictly increasing.
    */
   VisualOdometryResult processStereo(double t, const cv::Mat& left, const cv::Mat& right);
+  /// As above with both stamps [s]: a pair further apart than max_stereo_offset_s is rejected
+  /// as unsynchronised; the left stamp is the frame's time.
+  VisualOdometryResult processStereo(double t_left, double t_right, const cv::Mat& left,
+                                     const cv::Mat& right);
   /**
    * One RGB-D frame: intensity (8-bit mono or colour) and a registered depth image,
    * CV_32FC1 in metres or CV_16UC1 in millimetres (0 / NaN = no depth).
