@@ -1,5 +1,7 @@
 #include "dynamic_fusion_slam/ros/conversions.h"
 
+#include "dynamic_fusion_slam/core/fusion/odometry_increment.h"
+
 #include <cmath>
 
 namespace dynamic_fusion_slam {
@@ -158,26 +160,14 @@ dynamic_fusion_slam::SensorMeasurement toMsg(const core::SensorMeasurement& m,
 core::SensorMeasurement relativeFromOdometry(const nav_msgs::Odometry& previous,
                                              const nav_msgs::Odometry& current,
                                              const std::string& sensor_id) {
-  core::SensorMeasurement m;
-  m.sensor_id = sensor_id;
-  m.kind = core::SensorKind::Odometry;
-  m.t_start = toSec(previous.header.stamp);
-  m.t_end = toSec(current.header.stamp);
-  m.absolute = false;
-  const Pose3 a = fromMsg(previous.pose.pose);
-  const Pose3 b = fromMsg(current.pose.pose);
-  m.pose = a.inverse() * b;
-  // Covariance of the increment: growth of the absolute covariance, floored so that odometry
-  // that reports a constant (or zero) covariance still yields a positive-definite one.
-  Mat6 d = covarianceFromMsg(current.pose.covariance) - covarianceFromMsg(previous.pose.covariance);
-  d = 0.5 * (d + d.transpose());
-  const double dist = m.pose.translation().norm();
-  Mat6 floor = Mat6::Zero();
-  floor.diagonal() << Vec3::Constant(1e-6 + 1e-4 * dist * dist), Vec3::Constant(1e-6);
-  Mat6 cov = floor;
-  for (int i = 0; i < 6; ++i) cov(i, i) += std::max(0.0, d(i, i));
-  m.covariance = cov;
-  return m;
+  core::OdometryReading a, b;
+  a.t = toSec(previous.header.stamp);
+  a.pose = fromMsg(previous.pose.pose);
+  a.covariance = covarianceFromMsg(previous.pose.covariance);
+  b.t = toSec(current.header.stamp);
+  b.pose = fromMsg(current.pose.pose);
+  b.covariance = covarianceFromMsg(current.pose.covariance);
+  return core::odometryIncrement(a, b, sensor_id);
 }
 
 dynamic_fusion_slam::SensorWeights toWeightsMsg(const core::FusionStatus& status,

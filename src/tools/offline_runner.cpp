@@ -6,11 +6,16 @@
  *
  *   offline_runner --bag in.bag --out /tmp/run [--estimator dead_reckoning]
  *                  [--source imu|odometry|imu_odometry] [--no-odom] [--duration S]
+ *   offline_runner --scenario scenarios/indoor_hall.yaml --out /tmp/run [--duration S] ...
  *
- * writes /tmp/run.tum, /tmp/run_latency.csv and /tmp/run_status.csv.
+ * writes /tmp/run.tum, /tmp/run_latency.csv and /tmp/run_status.csv; with --scenario the
+ * simulator streams straight into the pipeline (no bag on disk, stamps as `simulate` writes
+ * them) and the ground truth is written to /tmp/run.gt.tum.
  */
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
+#include "dynamic_fusion_slam/core/fusion/odometry_increment.h"
+#include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/pipeline/pipeline.h"
 #include "dynamic_fusion_slam/ros/bag_input.h"
 
@@ -24,21 +29,66 @@
 namespace dfs = dynamic_fusion_slam;
 
 namespace {
+
+/// The simulator's stream into the pipeline: IMU rotated into the body frame, wheel odometry
+/// as increments, ground truth kept; stamps shifted by the epoch `simulate` uses for bags.
+class StreamSink : public dfs::core::sim::SimSink {
+ public:
+  StreamSink(dfs::core::Pipeline& pipeline, const dfs::core::Pose3& T_base_imu, double epoch,
+             bool use_odom)
+      : pipeline_(pipeline), R_base_imu_(T_base_imu.linear()), epoch_(epoch), use_odom_(use_odom) {}
+
+  void onImu(const dfs::core::ImuSample& sample) override {
+    dfs::core::ImuSample s = sample;
+    s.t += epoch_;
+    s.gyro = R_base_imu_ * s.gyro;
+    s.accel = R_base_imu_ * s.accel;
+    ++imu;
+    pipeline_.addImu(s);
+  }
+  void onWheelOdom(const dfs::core::sim::WheelOdom& w) override {
+    if (!use_odom_) return;
+    dfs::core::OdometryReading r;
+    r.t = w.stamp + epoch_;
+    r.pose = w.T_odom_base;
+    r.covariance = w.pose_covariance;
+    ++odom;
+    if (have_last_) pipeline_.addMeasurement(dfs::core::odometryIncrement(last_, r, "wheel_odom"));
+    last_ = r;
+    have_last_ = true;
+  }
+  void onGroundTruth(const dfs::core::NavState& s) override {
+    ground_truth.push_back({s.t + epoch_, s.pose});
+  }
+
+  long imu = 0, odom = 0;
+  dfs::core::Trajectory ground_truth;
+
+ private:
+  dfs::core::Pipeline& pipeline_;
+  dfs::core::Mat3 R_base_imu_;
+  double epoch_;
+  bool use_odom_;
+  dfs::core::OdometryReading last_;
+  bool have_last_ = false;
+};
+
 void usage() {
-  std::cerr << "usage: offline_runner --bag FILE --out PREFIX [--estimator NAME]\n"
+  std::cerr << "usage: offline_runner (--bag FILE | --scenario FILE.yaml) --out PREFIX [--estimator NAME]\n"
                "         [--source imu|odometry|imu_odometry] [--sensor ID] [--no-odom]\n"
                "         [--imu-topic T] [--odom-topic T] [--start S] [--duration S]\n";
 }
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string bag, out;
+  std::string bag, out, scenario;
   dfs::core::EstimatorOptions est;
   dfs::BagInputOptions in;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has = i + 1 < argc;
     if (a == "--bag" && has) bag = argv[++i];
+    else if (a == "--scenario" && has) scenario = argv[++i];
     else if (a == "--out" && has) out = argv[++i];
     else if (a == "--estimator" && has) est.name = argv[++i];
     else if (a == "--source" && has) {
@@ -57,7 +107,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (bag.empty() || out.empty()) {
+  if (bag.empty() == scenario.empty() || out.empty()) {
     usage();
     return 2;
   }
@@ -75,7 +125,25 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   dfs::BagInputStats stats;
   try {
-    stats = dfs::playBag(bag, in, sinks);
+    if (!bag.empty()) {
+      stats = dfs::playBag(bag, in, sinks);
+    } else {
+      dfs::core::sim::ScenarioOptions so = dfs::core::sim::loadScenario(scenario);
+      if (in.duration > 0.0) so.duration = in.duration;
+      so.camera.enabled = false;  // no visual front-end in the pipeline yet: skip rendering
+      so.lidar.enabled = false;   // no LiDAR front-end in the pipeline yet
+      dfs::core::sim::Simulator simulator(so);
+      StreamSink sink(pipeline, simulator.rig().T_base_imu, 1000.0, in.use_odom);
+      simulator.run(sink);
+      stats.imu = sink.imu;
+      stats.odom = sink.odom;
+      std::string gerr;
+      if (!dfs::core::eval::writeTumFile(out + ".gt.tum", sink.ground_truth, &gerr,
+                                         "ground truth of " + so.name)) {
+        std::cerr << gerr << "\n";
+        return 1;
+      }
+    }
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";
     return 1;

@@ -43,8 +43,7 @@ core::SensorMeasurement fromMsg(const dynamic_fusion_slam::SensorMeasurement& ms
 dynamic_fusion_slam::SensorMeasurement toMsg(const core::SensorMeasurement& m,
                                              const std::string& frame_id);
 
-/// Turns two consecutive odometry messages into a relative measurement of the body motion
-/// between them, with the difference of their covariances (floored) as its covariance.
+/// Two consecutive odometry messages -> relative measurement (core::odometryIncrement).
 core::SensorMeasurement relativeFromOdometry(const nav_msgs::Odometry& previous,
                                              const nav_msgs::Odometry& current,
                                              const std::string& sensor_id);
