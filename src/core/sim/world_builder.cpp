@@ -188,7 +188,7 @@ void buildOutdoorPark(BuildContext& c) {
     return true;
   };
   // An alley of trees along a stretch of the path: a shadow passage.
-  const double alley_t0 = 0.15 * std::min(c.sc.duration, c.traj.period());
+  const double alley_t0 = std::min(0.15 * c.traj.period(), 0.5 * c.sc.duration);
   for (double t = alley_t0; t < alley_t0 + 12.0; t += 3.0) {
     const TrajectoryState s = c.traj.state(t);
     const Vec3 p = s.T_world_base.translation();
@@ -274,7 +274,9 @@ GroundSurface groundForScenario(const ScenarioOptions& sc) {
 void buildWorld(const ScenarioOptions& sc, const SimTrajectory& traj, const GroundSurface& ground, World& world) {
   if (!world.primitives().empty()) throw std::logic_error("buildWorld: world is not empty");
   BuildContext c{sc, traj, ground, world, std::mt19937_64(sc.seed ^ kWorldSalt), {}, {}};
-  const double span = std::min(sc.duration, traj.period());
+  // A loop's world depends on the whole loop, not on the duration (so --duration keeps the
+  // world); a line's world covers the driven stretch.
+  const double span = std::isfinite(traj.period()) ? traj.period() : sc.duration;
   c.path = traj.samplePositions(0.0, span, 0.25);
   for (const Vec3& p : c.path) c.path_box.extend(p);
   switch (sc.world.type) {

@@ -196,3 +196,11 @@ TEST(SimScenario, WorldsKeepThePathClearAndCorridorIsDegenerateAlongX) {
   for (const LidarPoint& p : s.points) max_abs_y = std::max(max_abs_y, std::abs(static_cast<double>(p.y)));
   EXPECT_LT(max_abs_y, 3.5);  // walls 1.5 m either side of the path
 }
+
+TEST(SimScenario, LoopWorldDoesNotDependOnDuration) {
+  Simulator a(small("outdoor_park", 1.0)), b(small("outdoor_park", 30.0));
+  EXPECT_EQ(a.world().description(), b.world().description());
+  ASSERT_EQ(a.world().primitives().size(), b.world().primitives().size());
+  for (std::size_t k = 0; k < a.world().primitives().size(); k += 7)
+    EXPECT_EQ(a.world().primitives()[k].p0, b.world().primitives()[k].p0);
+}

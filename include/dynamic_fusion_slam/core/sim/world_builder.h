@@ -11,6 +11,8 @@
  *   floor z = 0, ceiling z = 3 m), long enough that the end walls stay beyond LiDAR range:
  *   LiDAR-degenerate along world x (World::degenerateAxis() = +x). Flat posters on the walls
  *   give the camera texture without adding geometry.
+ * Loop worlds depend on the seed and the whole loop only (not on the duration); the corridor
+ * length follows the driven stretch.
  * Static obstacles keep WorldOptions::clearance from every sampled base position; moving
  * objects (people-sized cylinders, carts) and crowd faults keep 0.8 m.
  */
