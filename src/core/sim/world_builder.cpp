@@ -188,7 +188,7 @@ void buildOutdoorPark(BuildContext& c) {
     return true;
   };
   // An alley of trees along a stretch of the path: a shadow passage.
-  const double alley_t0 = std::min(0.15 * c.traj.period(), 0.5 * c.sc.duration);
+  const double alley_t0 = 0.15 * (std::isfinite(c.traj.period()) ? c.traj.period() : c.sc.duration);
   for (double t = alley_t0; t < alley_t0 + 12.0; t += 3.0) {
     const TrajectoryState s = c.traj.state(t);
     const Vec3 p = s.T_world_base.translation();
