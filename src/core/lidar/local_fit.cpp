@@ -31,7 +31,8 @@ PlaneFit fitPlane(const Cloud& cloud, const std::vector<int>& indices, const Loc
   Vec3 m;
   Mat3 c;
   if (!scatter(cloud, indices, &m, &c)) return f;
-  Eigen::SelfAdjointEigenSolver<Mat3> es(c);
+  Eigen::SelfAdjointEigenSolver<Mat3> es;
+  es.computeDirect(c);  // closed form for 3x3 (mean-centred, so well conditioned)
   const Eigen::Vector3d ev = es.eigenvalues();  // ascending
   if (!(ev(1) > 0.0) || !(ev(0) < opt.plane_eigen_ratio * ev(1)) || !(ev(1) > opt.plane_min_spread * ev(2))) {
     return f;
@@ -53,7 +54,8 @@ LineFit fitLine(const Cloud& cloud, const std::vector<int>& indices, const Local
   Vec3 m;
   Mat3 c;
   if (!scatter(cloud, indices, &m, &c)) return f;
-  Eigen::SelfAdjointEigenSolver<Mat3> es(c);
+  Eigen::SelfAdjointEigenSolver<Mat3> es;
+  es.computeDirect(c);
   const Eigen::Vector3d ev = es.eigenvalues();
   if (!(ev(2) > 0.0) || !(ev(2) > opt.line_eigen_ratio * ev(1))) return f;
   f.point = m;

@@ -5,30 +5,67 @@
 
 #include <pcl/common/transforms.h>
 
+#include <nanoflann.hpp>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 
 namespace dynamic_fusion_slam {
 namespace core {
 namespace lidar {
 
+/// nanoflann adaptor and tree over one PCL cloud.
+struct FeatureMap::Index {
+  struct Adaptor {
+    const Cloud* cloud;
+    std::size_t kdtree_get_point_count() const { return cloud->size(); }
+    float kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*cloud)[i].data[dim]; }
+    template <class BBox>
+    bool kdtree_get_bbox(BBox&) const {
+      return false;
+    }
+  };
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>, Adaptor, 3,
+                                                   std::uint32_t>;
+  explicit Index(const Cloud* c) : adaptor{c}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
+  int knn(const PointT& p, int k, std::vector<int>* idx, std::vector<float>* d2) const {
+    std::uint32_t out[32];
+    float dist[32];
+    k = std::min(k, 32);
+    const float q[3] = {p.x, p.y, p.z};
+    const std::size_t n = tree.knnSearch(q, static_cast<std::size_t>(k), out, dist);
+    idx->resize(n);
+    d2->resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      (*idx)[i] = static_cast<int>(out[i]);
+      (*d2)[i] = dist[i];
+    }
+    return static_cast<int>(n);
+  }
+  Adaptor adaptor;
+  Tree tree;
+};
+
 FeatureMap::FeatureMap() : edges_(new Cloud), planes_(new Cloud) {}
+FeatureMap::~FeatureMap() = default;
 
 void FeatureMap::build(Cloud::ConstPtr edges, Cloud::ConstPtr planes) {
   edges_ = edges ? edges : Cloud::ConstPtr(new Cloud);
   planes_ = planes ? planes : Cloud::ConstPtr(new Cloud);
-  if (!edges_->empty()) edge_tree_.setInputCloud(edges_);
-  if (!planes_->empty()) plane_tree_.setInputCloud(planes_);
+  edge_index_.reset(edges_->empty() ? nullptr : new Index(edges_.get()));
+  plane_index_.reset(planes_->empty() ? nullptr : new Index(planes_.get()));
 }
 
 int FeatureMap::nearestEdges(const PointT& p, int k, std::vector<int>* idx, std::vector<float>* d2) const {
-  if (static_cast<int>(edges_->size()) < k) return 0;
-  return edge_tree_.nearestKSearch(p, k, *idx, *d2);
+  if (!edge_index_ || static_cast<int>(edges_->size()) < k) return 0;
+  return edge_index_->knn(p, k, idx, d2);
 }
 
 int FeatureMap::nearestPlanes(const PointT& p, int k, std::vector<int>* idx, std::vector<float>* d2) const {
-  if (static_cast<int>(planes_->size()) < k) return 0;
-  return plane_tree_.nearestKSearch(p, k, *idx, *d2);
+  if (!plane_index_ || static_cast<int>(planes_->size()) < k) return 0;
+  return plane_index_->knn(p, k, idx, d2);
 }
 
 std::string LocalMapOptions::validate() const {

@@ -188,7 +188,7 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
     loss.reset(new ceres::HuberLoss(opt.loss_scale));
   }
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = opt.solver_iterations;
   so.minimizer_progress_to_stdout = false;
   so.logging_type = ceres::SILENT;

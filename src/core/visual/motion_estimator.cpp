@@ -105,7 +105,8 @@ Mat6 transformCovariance(const Mat6& cov, const Pose3& T_bc) {
 MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
                                          const std::vector<cv::Point2f>& pixels_cur,
                                          const PinholeIntrinsics& K,
-                                         const Pose3& T_ref_cur_guess) const {
+                                         const Pose3& T_ref_cur_guess,
+                                         const std::vector<Mat3>* point_cov_ref) const {
   MotionEstimate est;
   const std::size_t n_all = points_ref.size();
   est.inliers.assign(n_all, false);
@@ -118,6 +119,7 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
   std::vector<std::size_t> idx;
   std::vector<Vec3> pts;
   std::vector<cv::Point2f> px;
+  const bool with_cov = point_cov_ref != nullptr && point_cov_ref->size() == n_all;
   for (std::size_t i = 0; i < n_all; ++i) {
     if (!points_ref[i].allFinite() || points_ref[i].z() <= 0.0 ||
         !std::isfinite(pixels_cur[i].x) || !std::isfinite(pixels_cur[i].y))
@@ -232,9 +234,17 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
   est.inlier_coverage = featureCoverage(in_px, cv::Size(K.width, K.height), options_.coverage_rows,
                                         options_.coverage_cols);
 
-  // Hessian J^T J at the solution (analytic Jacobian of the residual above at d = 0).
+  // Information sum J^T W J at the solution (analytic Jacobian of the residual above at d = 0)
+  // with W = (sigma0^2 I + J_p S J_p^T)^-1: nominal pixel noise plus the point's own
+  // uncertainty S (if given); then scaled by the variance factor max(1, chi^2 / dof) so that
+  // larger residuals than modelled widen the covariance.
+  const int dof = 2 * n_in - 6;
+  est.sigma_px = dof > 0 ? std::sqrt(ss / dof) : 0.0;
+  const double sigma2 = options_.min_pixel_sigma * options_.min_pixel_sigma;
+  double chi2 = 0.0;
   Mat6 H = Mat6::Zero();
   const Pose3 T_cr = T.inverse();
+  const Mat3 R_cr = T_cr.linear();
   for (int i = 0; i < n; ++i) {
     if (!in[i]) continue;
     const Vec3 z = T_cr * pts[i];
@@ -245,13 +255,20 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
     Jx.block<3, 3>(0, 0) = -Mat3::Identity();
     Jx.block<3, 3>(0, 3) = skew(z);
     const Eigen::Matrix<double, 2, 6> J = Jp * Jx;
-    H += J.transpose() * J;
+    Eigen::Matrix2d C = sigma2 * Eigen::Matrix2d::Identity();
+    if (with_cov) {
+      const Eigen::Matrix<double, 2, 3> Jpt = Jp * R_cr;
+      C += Jpt * (*point_cov_ref)[idx[i]] * Jpt.transpose();
+    }
+    const Eigen::Matrix2d W = C.inverse();
+    H += J.transpose() * W * J;
+    const cv::Point2d pr = K.project(z);
+    const Eigen::Vector2d r(pr.x - px[i].x, pr.y - px[i].y);
+    chi2 += r.dot(W * r);
   }
-  const int dof = 2 * n_in - 6;
-  double sigma2 = dof > 0 ? ss / dof : 0.0;
-  sigma2 = std::max(sigma2, options_.min_pixel_sigma * options_.min_pixel_sigma);
-  est.sigma_px = std::sqrt(sigma2);
-  est.information = H / sigma2;
+  const double factor = dof > 0 ? std::max(1.0, chi2 / dof) : 1.0;
+  H /= factor;
+  est.information = H;
   Eigen::SelfAdjointEigenSolver<Mat6> es(est.information);
   for (int i = 0; i < 6; ++i) est.hessian_eigenvalues[i] = es.eigenvalues()(i);
 

@@ -22,6 +22,8 @@ std::string StereoMatcherOptions::validate() const {
   if (block_size < 3 || block_size % 2 == 0) os << "block_size must be odd and >= 3; ";
   if (search_range_px < 1) os << "search_range_px must be >= 1; ";
   if (guess_radius_px < 1) os << "guess_radius_px must be >= 1; ";
+  if (!(disparity_sigma_px >= 0.0)) os << "disparity_sigma_px must be >= 0; ";
+  if (!(rgbd_depth_sigma_coeff >= 0.0)) os << "rgbd_depth_sigma_coeff must be >= 0; ";
   if (!(min_block_score > -1.0 && min_block_score < 1.0)) os << "min_block_score must be in (-1,1); ";
   return os.str();
 }
@@ -157,6 +159,9 @@ std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& R
     out[i].ok = true;
     out[i].point = p;
     out[i].disparity = static_cast<float>(disp);
+    // dp/dd = -p / d: the depth error lies along the ray.
+    const Vec3 dp = p * (options_.disparity_sigma_px / disp);
+    out[i].covariance = dp * dp.transpose();
   }
   return out;
 }
@@ -187,6 +192,8 @@ std::vector<DepthResult> StereoMatcher::lookupDepth(const cv::Mat& depth_m,
     if (hole || (zmax - zmin) > options_.max_depth_spread * z) continue;
     out[i].ok = true;
     out[i].point = K.backProject(pts[i].x, pts[i].y, z);
+    const Vec3 dp = out[i].point * (options_.rgbd_depth_sigma_coeff * z);  // sigma_z / z * p
+    out[i].covariance = dp * dp.transpose();
   }
   return out;
 }

@@ -259,14 +259,16 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
     std::vector<Vec3> pts;
     std::vector<cv::Point2f> px;
     std::vector<std::int64_t> ids;
+    std::vector<Mat3> covs;
     for (const Track& tr : tracker_.tracks()) {
       const auto it = landmarks_.find(tr.id);
       if (it == landmarks_.end()) continue;
       pts.push_back(it->second.p_kf);
+      covs.push_back(it->second.cov_kf);
       px.push_back(tr.pt);
       ids.push_back(tr.id);
     }
-    res.motion = estimator_.estimate(pts, px, K_, T_kf_prev_);
+    res.motion = estimator_.estimate(pts, px, K_, T_kf_prev_, &covs);
     const MotionEstimate& est = res.motion;
     if (est.well_conditioned) {
       std::vector<std::int64_t> outliers;
@@ -380,6 +382,7 @@ void VisualOdometry::makeKeyframe(double t, const cv::Mat& rect, const cv::Mat& 
     lm.p_kf = depth[i].point;
     lm.px_kf = tracks[i].pt;
     lm.disparity = depth[i].disparity;
+    lm.cov_kf = depth[i].covariance;
     landmarks_[tracks[i].id] = lm;
     z.push_back(lm.p_kf.z());
   }

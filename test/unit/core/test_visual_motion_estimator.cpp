@@ -151,3 +151,43 @@ TEST(VisualMotionEstimator, CovarianceTransformByHand) {
   bad.ransac_confidence = 1.0;
   EXPECT_FALSE(bad.validate().empty());
 }
+
+TEST(VisualMotionEstimator, PointCovarianceIsPropagatedIntoThePoseCovariance) {
+  // Stereo-like landmarks (f B = 48 px m, disparity sigma 0.3 px) seen after a 0.3 m move:
+  // with the landmark covariances the predicted spread matches the Monte-Carlo spread; with
+  // pixel noise only it is clearly too small.
+  const Pose3 truth = vs::poseYaw(0.05, Vec3(0.2, 0.0, 0.2));
+  const v::PinholeIntrinsics K = vs::testIntrinsics();
+  const double fB = 48.0, sd = 0.3;
+  const v::MotionEstimator est;
+  const int trials = 60;
+  Mat6 sample = Mat6::Zero(), with_cov = Mat6::Zero(), without = Mat6::Zero();
+  for (int k = 0; k < trials; ++k) {
+    Problem p = makeProblem(truth, 0.3, 0.0, 500 + k);
+    std::mt19937 rng(900 + k);
+    std::normal_distribution<double> n(0.0, 1.0);
+    std::vector<dynamic_fusion_slam::core::Mat3> covs;
+    for (Vec3& X : p.pts) {
+      const double d = fB / X.z();
+      const Vec3 dp = X * (sd / d);
+      covs.push_back(dp * dp.transpose());
+      X += dp * n(rng);  // depth error along the ray
+    }
+    const v::MotionEstimate m = est.estimate(p.pts, p.px, K, Pose3::Identity(), &covs);
+    const v::MotionEstimate m0 = est.estimate(p.pts, p.px, K);
+    ASSERT_TRUE(m.solved) << m.reason;
+    const Vec6 e = errorVector(truth, m.T_ref_cur);
+    sample += e * e.transpose() / trials;
+    with_cov += m.covariance / trials;
+    without += m0.covariance / trials;
+  }
+  double worst_without = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    const double ratio = std::sqrt(sample(i, i) / with_cov(i, i));
+    EXPECT_GT(ratio, 1.0 / 1.5) << "axis " << i;
+    EXPECT_LT(ratio, 1.5) << "axis " << i;
+    worst_without = std::max(worst_without, std::sqrt(sample(i, i) / without(i, i)));
+  }
+  // Pixel-only (widened by the residuals) is still over-confident here.
+  EXPECT_GT(worst_without, 1.25);
+}

@@ -3,14 +3,17 @@
  * @brief The registration target: edge and planar feature clouds with kd-trees
  * (FeatureMap), and a sliding window of keyframes that feeds it (LocalMap).
  *
- * Choice of PCL kd-trees (pcl::KdTreeFLANN) over MRPT point maps (mrpt::maps::CSimplePointsMap):
+ * Choice: PCL clouds indexed by a nanoflann kd-tree built directly over the pcl::PointCloud,
+ * rather than MRPT point maps (mrpt::maps::CSimplePointsMap) or pcl::KdTreeFLANN:
  *  - the whole front-end already works on pcl::PointCloud (voxel filter, the registered scan
- *    and the local map go out as PointCloud2 via pcl_conversions without a copy per field),
- *    so a PCL tree indexes the cloud we have; an MRPT map would need a copy into its own SoA
- *    float vectors on every rebuild;
- *  - KdTreeFLANN gives k-nearest queries with squared distances on a const object, safe to
- *    call from the registration; CSimplePointsMap builds its nanoflann index lazily inside
- *    const queries (mutable cache), which is a hidden write and rebuilds after any insert;
+ *    and the local map go out as PointCloud2 via pcl_conversions without a copy per field);
+ *    an MRPT map would need a copy into its own SoA float vectors on every rebuild;
+ *  - CSimplePointsMap builds its (nanoflann) index lazily inside const queries (a mutable
+ *    cache: a hidden write, not safe for concurrent readers, rebuilt after any insert); here
+ *    the index is built once in build() and queries are truly const;
+ *  - pcl::KdTreeFLANN (FLANN) opens an OpenMP parallel region for every single query; with
+ *    ~10^4 queries per sweep that overhead was measurable (perf: libgomp + futex ~7 %), so
+ *    the same nanoflann that MRPT uses (header-only, libnanoflann-dev) is used directly;
  *  - the map is rebuilt from the window anyway (bounded memory, no incremental insert needed),
  *    so MRPT's insertion-oriented features (insertion options, likelihood models) are unused.
  * Frames: the map is in the local odometry frame ("odom"); keyframe poses are T_odom_lidar.
@@ -19,8 +22,6 @@
 
 #include "dynamic_fusion_slam/core/lidar/lidar_types.h"
 #include "dynamic_fusion_slam/core/types.h"
-
-#include <pcl/kdtree/kdtree_flann.h>
 
 #include <deque>
 #include <memory>
@@ -34,6 +35,9 @@ namespace lidar {
 class FeatureMap {
  public:
   FeatureMap();
+  ~FeatureMap();
+  FeatureMap(const FeatureMap&) = delete;
+  FeatureMap& operator=(const FeatureMap&) = delete;
   /// Builds the trees over @p edges and @p planes (copied by pointer; not modified later).
   void build(Cloud::ConstPtr edges, Cloud::ConstPtr planes);
   bool empty() const { return planes_->empty() && edges_->empty(); }
@@ -46,8 +50,9 @@ class FeatureMap {
   int nearestPlanes(const PointT& p, int k, std::vector<int>* idx, std::vector<float>* d2) const;
 
  private:
+  struct Index;  // nanoflann tree over one cloud (defined in local_map.cpp)
   Cloud::ConstPtr edges_, planes_;
-  pcl::KdTreeFLANN<PointT> edge_tree_, plane_tree_;
+  std::unique_ptr<Index> edge_index_, plane_index_;
 };
 
 /// Tunables of the sliding-window map.

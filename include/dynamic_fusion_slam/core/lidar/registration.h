@@ -29,16 +29,17 @@ enum class RobustLoss { Huber, Cauchy };
 
 /// Tunables of the registration.
 struct RegistrationOptions {
-  int max_iterations = 6;             ///< outer iterations (correspondences re-found each time)
-  int solver_iterations = 4;          ///< Ceres LM iterations per outer iteration
+  int max_iterations = 5;             ///< outer iterations (correspondences re-found each time)
+  int solver_iterations = 3;          ///< Ceres LM iterations per outer iteration
   int knn = 8;                        ///< map neighbours per planar feature
   int knn_edge = 5;                   ///< map neighbours per edge feature
   /// [m] gate on the farthest of the knn neighbours, shrinking log-linearly from the initial
   /// to the final value over the first half of the outer iterations (coarse to fine).
-  double initial_correspondence_distance = 3.0;
+  /// Defaults suit odometry (a good guess); scan-to-scan from identity wants wider initial gates.
+  double initial_correspondence_distance = 1.0;
   double max_correspondence_distance = 1.0;
   /// [m] gate on the point-to-feature distance, shrinking the same way.
-  double initial_point_to_plane = 1.0;
+  double initial_point_to_plane = 0.5;
   double max_point_to_plane = 0.15;
   LocalFitOptions fit;                ///< plane / line consistency tests
   RobustLoss loss = RobustLoss::Huber;

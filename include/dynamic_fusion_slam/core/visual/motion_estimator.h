@@ -34,7 +34,8 @@ struct MotionEstimatorOptions {
   int refinement_rounds = 2;           ///< refine / test / refine cycles
   double huber_delta_px = 1.0;         ///< robust loss scale [px]
   int max_solver_iterations = 15;
-  double min_pixel_sigma = 0.3;        ///< floor of the residual sigma in the covariance [px]
+  double min_pixel_sigma = 0.3;        ///< nominal pixel noise of the covariance [px]; the
+                                       ///< covariance is widened when residuals are larger
   int min_inliers = 15;                ///< well-conditioning: at least this many inliers
   double min_inlier_ratio = 0.3;       ///< well-conditioning: inliers / correspondences
   double min_inlier_coverage = 0.15;   ///< well-conditioning: share of coverage cells with inliers
@@ -52,14 +53,14 @@ struct MotionEstimate {
   std::string reason;                  ///< why not solved / not well conditioned
   Pose3 T_ref_cur = Pose3::Identity();
   Mat6 covariance = Mat6::Identity();  ///< right perturbation of T_ref_cur (current frame)
-  Mat6 information = Mat6::Zero();     ///< J^T J / sigma^2 (the inverse of covariance)
+  Mat6 information = Mat6::Zero();     ///< sum J^T W J (the inverse of covariance)
   std::vector<bool> inliers;           ///< per correspondence, after the reprojection test
   std::vector<double> errors_px;       ///< final reprojection error per correspondence [px]
   int inlier_count = 0;
   double inlier_ratio = 0.0;
   double residual_rms_px = 0.0;        ///< RMS reprojection error of the inliers [px]
   double inlier_coverage = 0.0;
-  double sigma_px = 0.0;               ///< residual sigma used for the covariance [px]
+  double sigma_px = 0.0;               ///< residual sigma per axis estimated from the inliers [px]
   std::array<double, 6> hessian_eigenvalues{{0, 0, 0, 0, 0, 0}};  ///< of `information`, ascending
   double condition = 0.0;              ///< max of the two block condition numbers
   double degeneracy = 0.0;             ///< 1 - sqrt(min/max) eigenvalue of the translation block
@@ -76,10 +77,14 @@ class MotionEstimator {
    * @param pixels_cur their observations in the current (rectified) image [px]
    * @param K rectified intrinsics
    * @param T_ref_cur_guess prior (used to seed RANSAC and as fallback)
+   * @param point_cov_ref optional covariance of each point [m^2] in the reference frame; it is
+   *        propagated into the pixel noise of the covariance (not into the estimate), so that
+   *        triangulation error is accounted for: W_i = (sigma^2 I + J_p S_i J_p^T)^-1.
    */
   MotionEstimate estimate(const std::vector<Vec3>& points_ref,
                           const std::vector<cv::Point2f>& pixels_cur, const PinholeIntrinsics& K,
-                          const Pose3& T_ref_cur_guess = Pose3::Identity()) const;
+                          const Pose3& T_ref_cur_guess = Pose3::Identity(),
+                          const std::vector<Mat3>* point_cov_ref = nullptr) const;
   const MotionEstimatorOptions& options() const { return options_; }
 
  private:

@@ -34,6 +34,10 @@ struct StereoMatcherOptions {
   double max_depth_m = 30.0;
   /// RGB-D: max relative depth spread in the 3x3 neighbourhood (depth edge rejection).
   double max_depth_spread = 0.05;
+  /// Standard deviation of a stereo disparity [px], for the landmark covariance.
+  double disparity_sigma_px = 0.3;
+  /// RGB-D depth standard deviation = coefficient * z^2 [1/m] (structured light ~0.0015-0.003).
+  double rgbd_depth_sigma_coeff = 0.002;
   std::string validate() const;
 };
 
@@ -42,6 +46,7 @@ struct DepthResult {
   bool ok = false;
   Vec3 point = Vec3::Zero();   ///< in the left/RGB-D camera frame [m]
   float disparity = 0.f;       ///< [px] (stereo only)
+  Mat3 covariance = Mat3::Zero();  ///< of `point` [m^2], along the viewing ray (depth error)
 };
 
 /// Stereo matcher on rectified pairs.

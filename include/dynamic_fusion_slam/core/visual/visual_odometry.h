@@ -12,7 +12,8 @@
  * options is the extrinsic of the *raw* left camera (as in EuRoC's T_BS or a URDF), the
  * rectification rotation is composed internally. The measurement is relative:
  * pose = T_body(t_start)_body(t_end), covariance 6x6 (x y z rx ry rz) right perturbation in the
- * body frame at t_end.
+ * body frame at t_end; it accounts for the pixel noise (residual sigma) and for the
+ * triangulation error of the keyframe's landmarks (disparity / depth sigma in the options).
  */
 #pragma once
 
@@ -130,6 +131,7 @@ class VisualOdometry {
     Vec3 p_kf;             ///< in the keyframe's camera frame [m]
     cv::Point2f px_kf;     ///< pixel in the keyframe
     float disparity = 0.f;
+    Mat3 cov_kf = Mat3::Zero();  ///< triangulation covariance in the keyframe frame [m^2]
   };
   enum class Mode { None, Stereo, Rgbd };
 
