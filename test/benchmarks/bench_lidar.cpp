@@ -1,0 +1,161 @@
+// Benchmark of the LiDAR front-end (not a test): median and p99 milliseconds per sweep for
+// synthetic 16-ring (VLP-16-like) and 32-ring (HDL-32-like) sweeps of 1800 columns, with the
+// breakdown, and the time of one scan-to-scan registration on the real KITTI HDL-64 scans.
+// Usage: bench_lidar [sweeps=200]
+#include "dynamic_fusion_slam/core/lidar/lidar_odometry.h"
+
+#include "core/test_lidar_synthetic.h"
+#include "test_data.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <vector>
+
+using namespace dynamic_fusion_slam::core;
+using namespace dynamic_fusion_slam::core::lidar;
+
+namespace {
+
+// CPU time of this thread [ms]: the machine is shared, wall time includes waiting for a core.
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+struct Stats {
+  double median = 0, p99 = 0, max = 0;
+};
+
+Stats stats(std::vector<double> v) {
+  Stats s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  s.median = v[v.size() / 2];
+  s.p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * v.size())) - 1)];
+  s.max = v.back();
+  return s;
+}
+
+void runSynthetic(int rings, double fov_min, double fov_max, int sweeps) {
+  const auto world = dfs_test::roomWorld();
+  dfs_test::SensorModel s;
+  s.rings = rings;
+  s.fov_min_deg = fov_min;
+  s.fov_max_deg = fov_max;
+  s.columns = 1800;
+  s.noise = 0.01;
+  LidarOdometryOptions o;
+  o.preprocess.num_rings = rings;
+  o.preprocess.vertical_fov_min_deg = fov_min;
+  o.preprocess.vertical_fov_max_deg = fov_max;
+  if (const char* e = std::getenv("BENCH_PLANES")) o.features.max_planes_per_sector = std::atoi(e);
+  if (const char* e = std::getenv("BENCH_EDGES")) o.features.max_edges_per_sector = std::atoi(e);
+  LidarOdometry odo(o);
+  // Back and forth along the room at 1 m/s with a 0.3 rad/s yaw oscillation.
+  auto truth = [](double t) {
+    return dfs_test::makePose(-4.0 + 4.0 * std::sin(0.25 * t), -1.0 + 0.5 * std::sin(0.1 * t), 0.0,
+                              0.4 * std::sin(0.3 * t));
+  };
+  std::vector<double> pre, desk, feat, reg, map, total, cpu;
+  int valid = 0, iterations = 0;
+  Pose3 first = Pose3::Identity();
+  double sq = 0;
+  for (int k = 0; k < sweeps; ++k) {
+    const double t0 = 0.1 * k;
+    s.seed = 100 + k;
+    const LidarSweep sw = dfs_test::simulateSweep(world, s, [&](double tau) { return truth(t0 + tau); }, t0);
+    const double c0 = threadCpuMs();
+    const LidarResult r = odo.process(sw);
+    const double c1 = threadCpuMs();
+    const double t_end = t0 + 0.1 * 1799 / 1800;
+    if (k == 0) {
+      first = truth(t_end);
+      continue;
+    }
+    if (!r.valid) {
+      std::printf("  sweep %d invalid: %s\n", k, r.reason.c_str());
+      continue;
+    }
+    ++valid;
+    iterations += r.registration.iterations;
+    const Pose3 expect = first.inverse() * truth(t_end);
+    sq += (expect.inverse() * r.pose_odom).translation().squaredNorm();
+    pre.push_back(r.timing.preprocess_ms);
+    desk.push_back(r.timing.deskew_ms);
+    feat.push_back(r.timing.features_ms);
+    reg.push_back(r.timing.registration_ms);
+    map.push_back(r.timing.map_ms);
+    total.push_back(r.timing.total_ms);
+    cpu.push_back(c1 - c0);
+  }
+  auto line = [](const char* name, const std::vector<double>& v) {
+    const Stats st = stats(v);
+    std::printf("  %-14s median %7.2f ms  p99 %7.2f ms  max %7.2f ms\n", name, st.median, st.p99, st.max);
+  };
+  std::printf("%d rings x 1800 columns (%d points/sweep), %d sweeps, %d valid, position RMSE %.3f m (unaligned)\n",
+              rings, rings * 1800, sweeps, valid, std::sqrt(sq / std::max(1, valid)));
+  line("preprocess", pre);
+  line("deskew", desk);
+  line("features", feat);
+  line("registration", reg);
+  line("map update", map);
+  line("TOTAL/sweep", total);
+  line("CPU/sweep", cpu);
+  std::printf("  %.2f outer iterations per registration on average\n", double(iterations) / std::max(1, valid));
+}
+
+void runKitti() {
+  if (!dfs_test::exists(dfs_test::dataPath("kitti_hdl64_scans"))) {
+    std::printf("KITTI: data not found at %s, skipped\n", dfs_test::dataPath("kitti_hdl64_scans").c_str());
+    return;
+  }
+  std::vector<LidarSweep> sw(6);
+  for (int i = 0; i < 6; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "kitti_hdl64_scans/%06d.bin", i);
+    if (!dfs_test::readKittiBin(dfs_test::dataPath(name), &sw[i], 0.1 * i)) return;
+  }
+  LidarOdometryOptions o;
+  o.preprocess.num_rings = 64;
+  o.preprocess.vertical_fov_min_deg = -24.8;
+  o.preprocess.vertical_fov_max_deg = 2.0;
+  o.preprocess.min_range = 3.0;
+  o.preprocess.max_range = 80.0;
+  o.features.max_planes_per_sector = 6;
+  o.features.max_edges_per_sector = 2;
+  o.registration.max_iterations = 12;
+  o.registration.initial_correspondence_distance = 5.0;
+  o.registration.initial_point_to_plane = 3.0;
+  std::vector<double> times;
+  for (int rep = 0; rep < 3; ++rep) {
+    for (int i = 0; i + 1 < 6; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const RegistrationResult r = registerSweeps(sw[i + 1], sw[i], Pose3::Identity(), o);
+      times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (rep == 0) {
+        std::printf("  KITTI %d->%d: ok %d |t| %.3f m, %d+%d correspondences, %d iterations, %.1f ms\n", i + 1, i,
+                    r.ok, r.T_target_source.translation().norm(), r.edge_correspondences,
+                    r.plane_correspondences, r.iterations, times.back());
+      }
+    }
+  }
+  const Stats st = stats(times);
+  std::printf("KITTI HDL-64 (~120k points/scan) scan-to-scan registration incl. preprocessing and features of both "
+              "scans, from identity: median %.1f ms, p99 %.1f ms (%zu runs)\n",
+              st.median, st.p99, times.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int sweeps = argc > 1 ? std::max(10, std::atoi(argv[1])) : 200;
+  runSynthetic(16, -15.0, 15.0, sweeps);
+  runSynthetic(32, -30.67, 10.67, sweeps);
+  runKitti();
+  return 0;
+}
