@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 namespace v = dynamic_fusion_slam::core::visual;
@@ -98,6 +99,7 @@ TEST(VisualMotionEstimator, CovarianceMatchesTheSpreadOfEstimates) {
   // Each standard deviation predicted within a factor 1.6 of the Monte-Carlo spread.
   for (int i = 0; i < 6; ++i) {
     const double ratio = std::sqrt(sample(i, i) / predicted(i, i));
+    std::printf("axis %d: Monte-Carlo sigma / predicted sigma = %.2f\n", i, ratio);
     EXPECT_GT(ratio, 1.0 / 1.6) << "axis " << i;
     EXPECT_LT(ratio, 1.6) << "axis " << i;
   }
@@ -184,6 +186,8 @@ TEST(VisualMotionEstimator, PointCovarianceIsPropagatedIntoThePoseCovariance) {
   double worst_without = 0.0;
   for (int i = 0; i < 6; ++i) {
     const double ratio = std::sqrt(sample(i, i) / with_cov(i, i));
+    std::printf("axis %d: MC / predicted with point covariance %.2f, pixel-only %.2f\n", i, ratio,
+                std::sqrt(sample(i, i) / without(i, i)));
     EXPECT_GT(ratio, 1.0 / 1.5) << "axis " << i;
     EXPECT_LT(ratio, 1.5) << "axis " << i;
     worst_without = std::max(worst_without, std::sqrt(sample(i, i) / without(i, i)));
