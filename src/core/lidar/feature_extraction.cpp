@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 namespace dynamic_fusion_slam {
 namespace core {
@@ -50,7 +51,7 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
   std::vector<float> curv, steps;
   std::vector<unsigned char> brk;
   std::vector<unsigned char> state;
-  std::vector<int> order;
+  std::vector<std::pair<float, int>> order;
   for (const auto& ring : scan.rings) {
     const int n = static_cast<int>(ring.size());
     if (n < 2 * k + 3) continue;
@@ -132,11 +133,12 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
       const int b = k + span * (s + 1) / opt.sectors_per_ring;
       order.clear();
       for (int i = a; i < b; ++i) {
-        if (curv[i] >= 0.f) order.push_back(i);
+        if (curv[i] >= 0.f) order.emplace_back(curv[i], i);
       }
-      std::sort(order.begin(), order.end(), [&](int u, int v) { return curv[u] > curv[v]; });
+      std::sort(order.begin(), order.end(), [](const auto& u, const auto& v) { return u.first > v.first; });
       int edges = 0;
-      for (int i : order) {
+      for (const auto& oi : order) {
+        const int i = oi.second;
         if (edges >= opt.max_edges_per_sector || curv[i] <= opt.edge_threshold) break;
         if (state[i] != kFree) continue;
         push(*out.edges, ring[i]);
@@ -147,7 +149,7 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
       }
       int planes = 0;
       for (auto it = order.rbegin(); it != order.rend(); ++it) {
-        const int i = *it;
+        const int i = it->second;
         if (planes >= opt.max_planes_per_sector || curv[i] >= opt.plane_threshold) break;
         if (state[i] != kFree) continue;
         push(*out.planes, ring[i]);

@@ -196,6 +196,8 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
 
   std::vector<Correspondence> cs;
   Pose3 T = initial;
+  Pose3 T_searched = initial;
+  bool searched_at_final = false;
   Mat6 H = Mat6::Zero();
   double wsq = 0, dof = 0, sq = 0;
   for (int it = 0; it < opt.max_iterations; ++it) {
@@ -206,9 +208,18 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
     const double gate = sched(std::max(opt.initial_correspondence_distance, opt.max_correspondence_distance),
                               opt.max_correspondence_distance);
     const double res_gate = sched(std::max(opt.initial_point_to_plane, opt.max_point_to_plane), opt.max_point_to_plane);
-    findCorrespondences(source, target, T, opt, gate, res_gate, &cs, &ne, &np);
-    res.edge_correspondences = ne;
-    res.plane_correspondences = np;
+    // Re-find correspondences unless the schedule is done and the pose barely moved since
+    // the last search (LOAM re-associates every few iterations, too).
+    const Pose3 since = T_searched.inverse() * T;
+    const bool reuse = it > 0 && f >= 1.0 && searched_at_final && since.translation().norm() < opt.reuse_translation &&
+                       logSO3(since.linear()).norm() < opt.reuse_rotation;
+    if (!reuse) {
+      findCorrespondences(source, target, T, opt, gate, res_gate, &cs, &ne, &np);
+      res.edge_correspondences = ne;
+      res.plane_correspondences = np;
+      T_searched = T;
+      searched_at_final = f >= 1.0;
+    }
     res.iterations = it + 1;
     if (static_cast<int>(cs.size()) < opt.min_correspondences) {
       std::ostringstream s;

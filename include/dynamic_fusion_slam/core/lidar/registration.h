@@ -46,6 +46,8 @@ struct RegistrationOptions {
   double loss_scale = 0.1;            ///< [m] Huber/Cauchy scale
   double inlier_distance = 0.1;       ///< [m] residual below this: inlier
   int min_correspondences = 30;       ///< fewer: registration fails
+  double reuse_translation = 0.02;    ///< [m] keep the correspondences if the pose moved less
+  double reuse_rotation = 0.002;      ///< [rad] ... and rotated less since they were found
   double convergence_translation = 5e-4;  ///< [m] stop when an outer step moves less
   double convergence_rotation = 5e-5;     ///< [rad]
   DegeneracyOptions degeneracy;       ///< eigen thresholds, clamping of the information
