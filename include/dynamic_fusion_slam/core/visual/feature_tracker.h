@@ -42,7 +42,7 @@ struct Track {
   int age = 0;                     ///< frames tracked (0 = detected in this frame)
 };
 
-/// An image pyramid built once per frame and shared by tracking and stereo matching.
+/// An image pyramid (with derivatives) built once per frame and used by both KLT directions.
 struct Pyramid {
   std::vector<cv::Mat> levels;
   cv::Size size;
