@@ -61,6 +61,61 @@ void Pipeline::addMeasurement(const SensorMeasurement& m) {
   status_log_.push_back(estimator_->status());
 }
 
+void Pipeline::setVisualOdometry(std::unique_ptr<visual::VisualOdometry> vo) {
+  visual_ = std::move(vo);
+}
+
+void Pipeline::feedVisual(const visual::VisualOdometryResult& r, double frontend_ms) {
+  ++visual_frames_;
+  if (r.measurement.valid) ++visual_valid_;
+  if (!r.reason.empty()) ++visual_drops_[r.reason.substr(0, r.reason.find(':'))];
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string why;
+  const bool ok = estimator_->addMeasurement(r.measurement, &why);
+  const auto t1 = std::chrono::steady_clock::now();
+  latencies_.push_back({r.measurement.t_end, r.measurement.sensor_id,
+                        frontend_ms + std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                        ok});
+  if (!ok) {
+    rejections_.push_back(why);
+    return;
+  }
+  record();
+  status_log_.push_back(estimator_->status());
+}
+
+visual::VisualOdometryResult Pipeline::addStereo(double t_left, double t_right,
+                                                 const cv::Mat& left, const cv::Mat& right) {
+  if (!visual_) {
+    visual::VisualOdometryResult r;
+    r.reason = "no visual front-end configured";
+    ++visual_frames_;
+    ++visual_drops_[r.reason];
+    return r;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  visual::VisualOdometryResult r = visual_->processStereo(t_left, t_right, left, right);
+  feedVisual(r, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count());
+  return r;
+}
+
+visual::VisualOdometryResult Pipeline::addRgbd(double t, const cv::Mat& image,
+                                               const cv::Mat& depth) {
+  if (!visual_) {
+    visual::VisualOdometryResult r;
+    r.reason = "no visual front-end configured";
+    ++visual_frames_;
+    ++visual_drops_[r.reason];
+    return r;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  visual::VisualOdometryResult r = visual_->processRgbd(t, image, depth);
+  feedVisual(r, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count());
+  return r;
+}
+
 void Pipeline::writeStatusCsv(std::ostream& out) const {
   out << "t,sensor_id,weight,score,state,health,mode\n";
   for (const auto& st : status_log_) {

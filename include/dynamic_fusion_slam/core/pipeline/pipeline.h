@@ -8,7 +8,11 @@
 #pragma once
 
 #include "dynamic_fusion_slam/core/fusion/estimator.h"
+#include "dynamic_fusion_slam/core/visual/visual_odometry.h"
 
+#include <opencv2/core.hpp>
+
+#include <map>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -44,6 +48,31 @@ class Pipeline {
   /// A front-end or odometry measurement (body frame).
   void addMeasurement(const SensorMeasurement& m);
 
+  /// Gives the pipeline its own visual front-end (replaces any previous one; nullptr removes
+  /// it). addStereo / addRgbd run it; configure its camera model before handing it over.
+  void setVisualOdometry(std::unique_ptr<visual::VisualOdometry> vo);
+  bool hasVisualOdometry() const { return static_cast<bool>(visual_); }
+  /// The owned front-end, or nullptr.
+  const visual::VisualOdometry* visualOdometry() const { return visual_.get(); }
+  /**
+   * One stereo pair through the owned front-end; its measurement (also an invalid one, which
+   * carries the quality figures) goes to the estimator. The latency record covers front-end
+   * plus estimator. @param t_left, t_right stamps [s] of the two images (unsynchronised pairs
+   * are rejected by the front-end). Without a front-end the frame is counted as dropped.
+   */
+  visual::VisualOdometryResult addStereo(double t_left, double t_right, const cv::Mat& left,
+                                         const cv::Mat& right);
+  /// As above with one stamp [s] for both images.
+  visual::VisualOdometryResult addStereo(double t, const cv::Mat& left, const cv::Mat& right) {
+    return addStereo(t, t, left, right);
+  }
+  /// One RGB-D frame (image 8-bit, depth CV_32FC1 [m] or CV_16UC1 [mm]) through the front-end.
+  visual::VisualOdometryResult addRgbd(double t, const cv::Mat& image, const cv::Mat& depth);
+  /// Visual frames seen, frames with a valid measurement, and drops per reason.
+  long visualFrames() const { return visual_frames_; }
+  long visualValid() const { return visual_valid_; }
+  const std::map<std::string, long>& visualDrops() const { return visual_drops_; }
+
   const Estimator& estimator() const { return *estimator_; }
   Estimator& estimator() { return *estimator_; }
   /// Poses recorded whenever the estimate's time advanced.
@@ -60,12 +89,18 @@ class Pipeline {
 
  private:
   void record();
+  void feedVisual(const visual::VisualOdometryResult& r, double frontend_ms);
 
   std::unique_ptr<Estimator> estimator_;
   Trajectory trajectory_;
   std::vector<LatencyRecord> latencies_;
   std::vector<FusionStatus> status_log_;
   std::vector<std::string> rejections_;
+
+  std::unique_ptr<visual::VisualOdometry> visual_;
+  long visual_frames_ = 0;
+  long visual_valid_ = 0;
+  std::map<std::string, long> visual_drops_;  ///< reason (text before the first ':') -> count
 };
 
 }  // namespace core
