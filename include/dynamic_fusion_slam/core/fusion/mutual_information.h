@@ -1,0 +1,92 @@
+/**
+ * @file mutual_information.h
+ * @brief Cross-modal mutual information between the sensors' recent innovations (Eq. 6).
+ *
+ * Estimator: **Gaussian, from the correlation coefficient** (not a histogram). For two
+ * jointly Gaussian scalars with correlation rho the mutual information is
+ *
+ *     I = -0.5 * log(1 - rho^2)   [nats].
+ *
+ * Each fusion step the estimator pushes the innovation vector of every sensor that measured
+ * in that step (all of the same dimension d, e.g. the 6-vector of the relative-pose residual
+ * against the common IMU prediction; sensors that observe the same motion share the
+ * prediction's error, so their innovations correlate, while a sensor producing noise does
+ * not). For a pair (a, b) the steps of the last `window` where both have a sample are used;
+ * per component c the sample correlation rho_c gives I_c, and I_ab = mean_c I_c (a per-
+ * component average, so tau does not depend on d; components with zero variance in either
+ * stream are skipped). With n paired samples of independent streams E[rho^2] ~ 1/n, so the
+ * estimate's floor is ~1/(2n) nats (0.017 for n = 30, below the default tau = 0.05).
+ * |rho| is clamped to 1 - 1e-9 (I <= ~10.4 nats).
+ *
+ * Per sensor, I_a = mean over the other sensors b with at least `min_pairs` paired samples of
+ * I_ab. A sensor with I_a < tau gets the score penalty mi_penalty (added to its Eq. 2 score);
+ * a sensor with no usable pair yet (or the only sensor) gets none.
+ */
+#pragma once
+
+#include "dynamic_fusion_slam/core/fusion/adaptive_options.h"
+
+#include <Eigen/Core>
+
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace dynamic_fusion_slam {
+namespace core {
+
+/// Options of MutualInformation (the mutual_information tab of cfg/Fusion.cfg).
+struct MutualInformationOptions {
+  bool enabled = true;
+  double tau = 0.05;        ///< [nats]
+  int window = 30;          ///< steps kept
+  double penalty = 2.0;     ///< score added below tau
+  int min_pairs = 5;        ///< paired samples needed before a pair counts
+
+  static MutualInformationOptions from(const AdaptiveFusionOptions& o);
+  std::string validate() const;  ///< empty when valid
+};
+
+/// I = -0.5 log(1 - rho^2) of the sample correlation of @p a and @p b (same length >= 3,
+/// finite entries only are paired); 0 when fewer than 3 pairs or a stream is constant.
+double gaussianMutualInformation(const std::vector<double>& a, const std::vector<double>& b);
+
+/// Sample correlation coefficient of the finite pairs of @p a and @p b (NaN when undefined).
+double correlation(const std::vector<double>& a, const std::vector<double>& b);
+
+/// Per-sensor outcome.
+struct SensorInformation {
+  double information = 0.0;  ///< I_a [nats]
+  int pairs = 0;             ///< partners with enough paired samples
+  double penalty = 0.0;      ///< penalty (0 when enough information, too few pairs, or disabled)
+};
+
+class MutualInformation {
+ public:
+  explicit MutualInformation(const MutualInformationOptions& options = MutualInformationOptions());
+
+  /// One fusion step: the innovations of the sensors that measured in it. Vectors with a
+  /// non-finite entry, or of a dimension different from the first one seen, are ignored.
+  void addStep(const std::map<std::string, Eigen::VectorXd>& innovations);
+
+  /// I_ab over the window (0 when fewer than min_pairs paired samples).
+  double pairInformation(const std::string& a, const std::string& b) const;
+  /// Paired samples of a and b in the window.
+  int pairedSamples(const std::string& a, const std::string& b) const;
+  /// I_a, partner count and penalty of one sensor.
+  SensorInformation sensor(const std::string& a) const;
+  /// Every sensor present in the window.
+  std::map<std::string, SensorInformation> evaluate() const;
+
+  void reset() { steps_.clear(); dim_ = -1; }
+  const MutualInformationOptions& options() const { return options_; }
+
+ private:
+  MutualInformationOptions options_;
+  std::deque<std::map<std::string, Eigen::VectorXd>> steps_;
+  int dim_ = -1;
+};
+
+}  // namespace core
+}  // namespace dynamic_fusion_slam

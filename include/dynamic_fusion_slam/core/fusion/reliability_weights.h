@@ -1,0 +1,148 @@
+/**
+ * @file reliability_weights.h
+ * @brief Online sensor reliability weights (the paper's Eq. 2).
+ *
+ * Per sensor i and per measurement step k a raw composite score
+ *
+ *     S_i,k = g_m * M_i,k + g_e * Q_i,k + g_f * F_i,k + E_i,k
+ *
+ * is formed from three parts (plus an optional extra penalty E, e.g. the mutual-information
+ * penalty of Eq. 6):
+ *
+ * - **Mahalanobis part M** (dimensionless). With the innovation nu (measurement minus the
+ *   prediction) and its covariance Sigma, d^2 = nu^T Sigma^-1 nu is chi-square with `dof`
+ *   degrees of freedom for a consistent sensor, E[d^2] = dof. The part is its excess over that
+ *   expectation, M = min(max(0, d^2 / dof - 1), kMaxMahalanobisPart): a consistent sensor
+ *   scores ~0 (mean 0.2 for dof = 6), a sensor whose innovations are 3 sigma per component
+ *   scores 8. No innovation this step (NaN, negative, dof < 1): M = 0.
+ * - **Quality-change part Q** in [0, 4], from QualityFigures, each cue in [0, 1], summed:
+ *   entropy drop max(0, (H_ref - H) / H_ref); inlier-ratio drop max(0, r_ref - r);
+ *   degeneracy (absolute, clamped to [0, 1]); frozen flag (1 when the input repeats).
+ *   H_ref and r_ref are the means of the sensor's own figures over its previous K steps (the
+ *   reference follows the sensor, so Q flags *changes*; a lasting degradation is caught by M
+ *   and the failure flags). A cue whose figure is not available (negative / NaN) or has no
+ *   reference yet contributes 0.
+ * - **Failure part F** in {0, 1}: 1 when the step carries any transient failure flag
+ *   (front-end reported invalid, the measurement was gated, inputs were dropped since the
+ *   previous one (quality.dropout_count > 0), or the caller signals a timeout).
+ *
+ * Smoothing with a temporal prior p = temporal_prior, over the last K = window_k raw scores:
+ *
+ *     S_smooth,k = p * S_smooth,k-1 + (1 - p) * mean(S_raw over the last K steps)
+ *
+ * (the first step uses the mean alone). The weights over the N sensors known are
+ *
+ *     w_i = max(min_weight, N * exp(-alpha S_i) / sum_j exp(-alpha S_j)),
+ *
+ * so equal scores give every sensor exactly 1 (healthy sensors fuse as plain inverse-
+ * covariance weighting) and the weights sum to N before the lower bound. With the mechanism
+ * disabled every weight is 1. A weight w scales the sensor's squared whitened residual
+ * (ceres::ScaledLoss with w, i.e. the residual by sqrt(w)).
+ */
+#pragma once
+
+#include "dynamic_fusion_slam/core/fusion/adaptive_options.h"
+#include "dynamic_fusion_slam/core/types.h"
+
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace dynamic_fusion_slam {
+namespace core {
+
+/// Cap of the Mahalanobis part, so one wild innovation cannot dominate K steps of smoothing.
+constexpr double kMaxMahalanobisPart = 25.0;
+
+/// Options of ReliabilityWeights (the weights tab of cfg/Fusion.cfg).
+struct ReliabilityOptions {
+  bool enabled = true;
+  double alpha = 1.0;
+  int window_k = 10;
+  double temporal_prior = 0.3;
+  double mahalanobis_gain = 1.0;
+  double entropy_gain = 1.0;
+  double failure_gain = 5.0;
+  double min_weight = 0.01;
+
+  static ReliabilityOptions from(const AdaptiveFusionOptions& o);
+  std::string validate() const;  ///< empty when valid
+};
+
+/// What the estimator knows about one measurement step of one sensor.
+struct ReliabilityInput {
+  double mahalanobis_sq = -1.0;  ///< d^2 = nu^T Sigma^-1 nu (negative / NaN: no innovation)
+  int dof = 6;                   ///< dimension of nu
+  QualityFigures quality;        ///< the front-end's figures (defaults: nothing available)
+  bool invalid = false;          ///< the front-end reported failure (SensorMeasurement::valid false)
+  bool gated = false;            ///< rejected by the innovation gate
+  bool timeout = false;          ///< the sensor timed out before this step
+  double extra_penalty = 0.0;    ///< added to S unweighted (e.g. the Eq. 6 penalty); NaN -> 0
+};
+
+/// The parts of one sensor's score after an update (the SensorStatus score_* fields).
+struct ScoreParts {
+  double mahalanobis = 0.0;  ///< M (before the gain)
+  double quality = 0.0;      ///< Q (before the gain)
+  double failure = 0.0;      ///< F (before the gain)
+  double extra = 0.0;        ///< E
+  double raw = 0.0;          ///< S_raw of this step
+  double smoothed = 0.0;     ///< S_smooth after this step
+};
+
+/// M from d^2 and dof (see the file comment).
+double mahalanobisPart(double mahalanobis_sq, int dof);
+
+/// Q from the current figures and the references (H_ref, r_ref; negative: no reference).
+double qualityChangePart(const QualityFigures& q, double entropy_ref, double inlier_ref);
+
+/// Largest score used by softmaxWeights (NaN / +inf scores are replaced by it, -inf by 0).
+constexpr double kMaxScore = 1e6;
+
+/// w_i = max(min_weight, N softmax(-alpha S)_i), computed with the smallest score subtracted
+/// (no overflow). Empty in, empty out; alpha <= 0 or NaN gives all ones.
+std::vector<double> softmaxWeights(const std::vector<double>& scores, double alpha,
+                                   double min_weight);
+
+/**
+ * Keeps each sensor's recent raw scores and quality figures (by sensor_id) and computes the
+ * weights over every sensor seen. Sensors update at their own rates; the weights always use
+ * each sensor's latest smoothed score. Deterministic, O(K) per update.
+ */
+class ReliabilityWeights {
+ public:
+  explicit ReliabilityWeights(const ReliabilityOptions& options = ReliabilityOptions());
+
+  /// One step of @p sensor_id; returns its parts and new smoothed score.
+  ScoreParts update(const std::string& sensor_id, const ReliabilityInput& in);
+
+  /// Weight of one sensor (1 when unknown or when disabled).
+  double weight(const std::string& sensor_id) const;
+  /// Weights of every known sensor.
+  std::map<std::string, double> weights() const;
+  /// Latest smoothed score (0 when unknown).
+  double score(const std::string& sensor_id) const;
+  /// Latest parts (zeros when unknown).
+  ScoreParts parts(const std::string& sensor_id) const;
+
+  /// Forgets one sensor (it leaves the softmax), or all.
+  void remove(const std::string& sensor_id) { sensors_.erase(sensor_id); }
+  void reset() { sensors_.clear(); }
+  const ReliabilityOptions& options() const { return options_; }
+  void setOptions(const ReliabilityOptions& o) { options_ = o; }
+
+ private:
+  struct History {
+    std::deque<double> raw;
+    std::deque<double> entropy;  ///< available entropies of the previous steps
+    std::deque<double> inlier;   ///< available inlier ratios of the previous steps
+    ScoreParts last;
+    bool has_smoothed = false;
+  };
+  ReliabilityOptions options_;
+  std::map<std::string, History> sensors_;
+};
+
+}  // namespace core
+}  // namespace dynamic_fusion_slam

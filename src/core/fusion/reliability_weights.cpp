@@ -1,0 +1,160 @@
+#include "dynamic_fusion_slam/core/fusion/reliability_weights.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+namespace dynamic_fusion_slam {
+namespace core {
+namespace {
+
+double finiteOr(double v, double fallback) { return std::isfinite(v) ? v : fallback; }
+
+double meanOf(const std::deque<double>& d) {
+  if (d.empty()) return -1.0;
+  return std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
+}
+
+void pushBounded(std::deque<double>* d, double v, int k) {
+  d->push_back(v);
+  while (static_cast<int>(d->size()) > std::max(k, 1)) d->pop_front();
+}
+
+}  // namespace
+
+ReliabilityOptions ReliabilityOptions::from(const AdaptiveFusionOptions& o) {
+  ReliabilityOptions r;
+  r.enabled = o.enable_adaptive_weights;
+  r.alpha = o.alpha;
+  r.window_k = o.window_k;
+  r.temporal_prior = o.temporal_prior;
+  r.mahalanobis_gain = o.score_mahalanobis_gain;
+  r.entropy_gain = o.score_entropy_gain;
+  r.failure_gain = o.score_failure_gain;
+  r.min_weight = o.min_weight;
+  return r;
+}
+
+std::string ReliabilityOptions::validate() const {
+  std::ostringstream why;
+  auto bad = [&](const char* n, double v, double lo, double hi) {
+    if (!std::isfinite(v) || v < lo || v > hi) why << n << "=" << v << " not in [" << lo << ", " << hi << "]; ";
+  };
+  bad("alpha", alpha, 0.0, 20.0);
+  if (window_k < 1) why << "window_k < 1; ";
+  bad("temporal_prior", temporal_prior, 0.0, 0.99);
+  bad("mahalanobis_gain", mahalanobis_gain, 0.0, 10.0);
+  bad("entropy_gain", entropy_gain, 0.0, 10.0);
+  bad("failure_gain", failure_gain, 0.0, 50.0);
+  bad("min_weight", min_weight, 0.0, 1.0);
+  return why.str();
+}
+
+double mahalanobisPart(double mahalanobis_sq, int dof) {
+  if (!std::isfinite(mahalanobis_sq) || mahalanobis_sq < 0.0 || dof < 1) return 0.0;
+  return std::min(std::max(0.0, mahalanobis_sq / dof - 1.0), kMaxMahalanobisPart);
+}
+
+double qualityChangePart(const QualityFigures& q, double entropy_ref, double inlier_ref) {
+  double part = 0.0;
+  if (std::isfinite(q.entropy) && q.entropy >= 0.0 && std::isfinite(entropy_ref) && entropy_ref > 0.0) {
+    part += std::min(1.0, std::max(0.0, (entropy_ref - q.entropy) / entropy_ref));
+  }
+  if (std::isfinite(q.inlier_ratio) && q.inlier_ratio >= 0.0 && std::isfinite(inlier_ref) &&
+      inlier_ref >= 0.0) {
+    part += std::min(1.0, std::max(0.0, inlier_ref - q.inlier_ratio));
+  }
+  if (std::isfinite(q.degeneracy)) part += std::min(1.0, std::max(0.0, q.degeneracy));
+  if (q.frozen) part += 1.0;
+  return part;
+}
+
+std::vector<double> softmaxWeights(const std::vector<double>& scores, double alpha,
+                                   double min_weight) {
+  std::vector<double> w(scores.size(), 1.0);
+  if (scores.empty() || !std::isfinite(alpha) || alpha <= 0.0) return w;
+  std::vector<double> s(scores.size());
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    const double v = scores[i];
+    s[i] = std::isnan(v) || v > kMaxScore ? kMaxScore : (v < -kMaxScore ? -kMaxScore : v);
+  }
+  const double smin = *std::min_element(s.begin(), s.end());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    w[i] = std::exp(-alpha * (s[i] - smin));
+    sum += w[i];
+  }
+  const double n = static_cast<double>(s.size());
+  const double lo = std::isfinite(min_weight) ? min_weight : 0.0;
+  for (double& wi : w) wi = std::max(lo, n * wi / sum);
+  return w;
+}
+
+ReliabilityWeights::ReliabilityWeights(const ReliabilityOptions& options) : options_(options) {}
+
+ScoreParts ReliabilityWeights::update(const std::string& sensor_id, const ReliabilityInput& in) {
+  History& h = sensors_[sensor_id];
+  const int k = std::max(options_.window_k, 1);
+  ScoreParts p;
+  p.mahalanobis = mahalanobisPart(in.mahalanobis_sq, in.dof);
+  const double entropy_ref = meanOf(h.entropy);
+  const double inlier_ref = meanOf(h.inlier);
+  p.quality = in.invalid ? 0.0 : qualityChangePart(in.quality, entropy_ref, inlier_ref);
+  p.failure = (in.invalid || in.gated || in.timeout || in.quality.dropout_count > 0) ? 1.0 : 0.0;
+  p.extra = std::max(0.0, finiteOr(in.extra_penalty, 0.0));
+  p.raw = finiteOr(options_.mahalanobis_gain, 0.0) * p.mahalanobis +
+          finiteOr(options_.entropy_gain, 0.0) * p.quality +
+          finiteOr(options_.failure_gain, 0.0) * p.failure + p.extra;
+
+  pushBounded(&h.raw, p.raw, k);
+  const double mean_k = meanOf(h.raw);
+  const double prior = std::min(std::max(finiteOr(options_.temporal_prior, 0.0), 0.0), 0.99);
+  p.smoothed = h.has_smoothed ? prior * h.last.smoothed + (1.0 - prior) * mean_k : mean_k;
+  h.has_smoothed = true;
+
+  // The references take this step's figures only when the front-end vouched for them.
+  if (!in.invalid) {
+    if (std::isfinite(in.quality.entropy) && in.quality.entropy >= 0.0) {
+      pushBounded(&h.entropy, in.quality.entropy, k);
+    }
+    if (std::isfinite(in.quality.inlier_ratio) && in.quality.inlier_ratio >= 0.0) {
+      pushBounded(&h.inlier, in.quality.inlier_ratio, k);
+    }
+  }
+  h.last = p;
+  return p;
+}
+
+std::map<std::string, double> ReliabilityWeights::weights() const {
+  std::map<std::string, double> out;
+  std::vector<double> scores;
+  scores.reserve(sensors_.size());
+  for (const auto& kv : sensors_) scores.push_back(kv.second.last.smoothed);
+  const std::vector<double> w =
+      options_.enabled ? softmaxWeights(scores, options_.alpha, options_.min_weight)
+                       : std::vector<double>(scores.size(), 1.0);
+  std::size_t i = 0;
+  for (const auto& kv : sensors_) out[kv.first] = w[i++];
+  return out;
+}
+
+double ReliabilityWeights::weight(const std::string& sensor_id) const {
+  if (!options_.enabled) return 1.0;
+  const auto w = weights();
+  const auto it = w.find(sensor_id);
+  return it == w.end() ? 1.0 : it->second;
+}
+
+double ReliabilityWeights::score(const std::string& sensor_id) const {
+  const auto it = sensors_.find(sensor_id);
+  return it == sensors_.end() ? 0.0 : it->second.last.smoothed;
+}
+
+ScoreParts ReliabilityWeights::parts(const std::string& sensor_id) const {
+  const auto it = sensors_.find(sensor_id);
+  return it == sensors_.end() ? ScoreParts() : it->second.last;
+}
+
+}  // namespace core
+}  // namespace dynamic_fusion_slam
