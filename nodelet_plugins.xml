@@ -7,4 +7,8 @@
          base_class_type="nodelet::Nodelet">
     <description>Checks every input topic (rate, type, frame, stamps) and reports it on /diagnostics.</description>
   </class>
+  <class name="dynamic_fusion_slam/VisualFrontendNodelet" type="dynamic_fusion_slam::VisualFrontendNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Stereo or RGB-D visual odometry: relative motion with covariance and image-quality figures on `measurements`.</description>
+  </class>
 </library>
