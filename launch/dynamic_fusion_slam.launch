@@ -31,6 +31,15 @@
     <arg name="dead_reckoning_source" value="$(arg dead_reckoning_source)"/>
   </include>
 
+  <include if="$(arg stereo)" file="$(dirname)/include/visual.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="mode" value="stereo"/>
+  </include>
+  <include if="$(arg rgbd)" file="$(dirname)/include/visual.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="mode" value="rgbd"/>
+  </include>
+
   <node pkg="nodelet" type="nodelet" name="input_monitor"
         args="load dynamic_fusion_slam/InputMonitorNodelet $(arg manager)">
     <param name="imu" value="$(arg imu)"/>
