@@ -2,14 +2,18 @@
 
 #include "dynamic_fusion_slam/core/fusion/input_checks.h"
 #include "dynamic_fusion_slam/ros/conversions.h"
+#include "dynamic_fusion_slam/ros/visual_conversions.h"
 
 #include <dynamic_fusion_slam/SensorMeasurement.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <deque>
 #include <stdexcept>
 
 namespace dynamic_fusion_slam {
@@ -39,7 +43,66 @@ std::map<std::string, core::Pose3> staticTransforms(rosbag::Bag& bag) {
   }
   return to_root;
 }
+/// First valid camera_info per topic.
+std::map<std::string, core::visual::CameraCalibration> firstCalibrations(
+    rosbag::Bag& bag, const std::vector<std::string>& topics,
+    std::map<std::string, std::string>* frames) {
+  std::map<std::string, core::visual::CameraCalibration> out;
+  rosbag::View view(bag, rosbag::TopicQuery(topics));
+  for (const auto& mi : view) {
+    if (out.count(mi.getTopic())) continue;
+    const auto msg = mi.instantiate<sensor_msgs::CameraInfo>();
+    core::visual::CameraCalibration c;
+    if (!msg || !conversions::calibrationFromMsg(*msg, &c).empty()) continue;
+    out[mi.getTopic()] = c;
+    (*frames)[mi.getTopic()] = msg->header.frame_id;
+    if (out.size() == topics.size()) break;
+  }
+  return out;
+}
+
+/// The transform root <- frame if known.
+bool extrinsic(const std::map<std::string, core::Pose3>& to_root, const std::string& frame,
+               const std::string& root, core::Pose3* T) {
+  if (frame == root) {
+    *T = core::Pose3::Identity();
+    return true;
+  }
+  const auto it = to_root.find(frame + "@" + root);
+  if (it == to_root.end()) return false;
+  *T = it->second;
+  return true;
+}
 }  // namespace
+
+std::unique_ptr<core::visual::VisualOdometry> makeVisualOdometry(
+    const VisualCameraSetup& setup, core::visual::VisualOdometryOptions options, std::string* why,
+    double min_depth_m, double max_depth_m) {
+  options.T_body_camera = setup.T_base_camera;
+  auto vo = std::make_unique<core::visual::VisualOdometry>(options);
+  std::string err = vo->optionsError();
+  bool ok = err.empty();
+  if (ok && setup.rgbd) {
+    core::visual::RgbdCamera cam;
+    ok = cam.configure(setup.left, min_depth_m, max_depth_m, &err) && vo->setRgbdCamera(cam, &err);
+  } else if (ok) {
+    core::visual::StereoRig rig;
+    if (setup.right.P[3] != 0.0) {
+      ok = rig.configure(setup.left, setup.right, &err);
+    } else if (setup.have_T_right_left) {
+      ok = rig.configureFromRaw(setup.left, setup.right, setup.T_right_left, &err);
+    } else {
+      ok = false;
+      err = "right camera_info has no baseline and no left->right transform is known";
+    }
+    ok = ok && vo->setStereoRig(rig, &err);
+  }
+  if (!ok) {
+    if (why) *why = err;
+    return nullptr;
+  }
+  return vo;
+}
 
 BagInputStats playBag(const std::string& bag_path, const BagInputOptions& o,
                       const BagInputSinks& sinks) {
@@ -53,6 +116,43 @@ BagInputStats playBag(const std::string& bag_path, const BagInputOptions& o,
   BagInputStats stats;
   std::vector<std::string> topics{o.imu_topic, o.measurement_topic};
   if (o.use_odom) topics.push_back(o.odom_topic);
+  if (!o.visual.empty() && o.visual != "stereo" && o.visual != "rgbd") {
+    throw std::runtime_error("visual input '" + o.visual + "' is not stereo or rgbd");
+  }
+  const bool rgbd = o.visual == "rgbd";
+  const std::string image_a = rgbd ? o.rgbd_image_topic : o.stereo_left_topic;
+  const std::string image_b = rgbd ? o.rgbd_depth_topic : o.stereo_right_topic;
+  bool visual_on = false;
+  if (!o.visual.empty()) {
+    std::vector<std::string> info_topics{rgbd ? o.rgbd_info_topic : o.stereo_left_info_topic};
+    if (!rgbd) info_topics.push_back(o.stereo_right_info_topic);
+    std::map<std::string, std::string> frames;
+    const auto calibs = firstCalibrations(bag, info_topics, &frames);
+    if (calibs.size() != info_topics.size()) {
+      throw std::runtime_error("bag " + bag_path + " has no valid camera_info on " + info_topics[0] +
+                               (rgbd ? "" : " / " + info_topics[1]));
+    }
+    VisualCameraSetup setup;
+    setup.rgbd = rgbd;
+    setup.left = calibs.at(info_topics[0]);
+    const std::string left_frame = frames[info_topics[0]];
+    if (!extrinsic(extrinsics, left_frame, o.base_frame, &setup.T_base_camera)) {
+      throw std::runtime_error("no /tf_static transform " + o.base_frame + " <- " + left_frame);
+    }
+    if (!rgbd) {
+      setup.right = calibs.at(info_topics[1]);
+      core::Pose3 T_base_right;
+      setup.have_T_right_left =
+          extrinsic(extrinsics, frames[info_topics[1]], o.base_frame, &T_base_right);
+      if (setup.have_T_right_left) setup.T_right_left = T_base_right.inverse() * setup.T_base_camera;
+    }
+    visual_on = sinks.visual_setup ? sinks.visual_setup(setup) : true;
+    if (visual_on) {
+      topics.push_back(image_a);
+      topics.push_back(image_b);
+    }
+  }
+  std::deque<sensor_msgs::Image::ConstPtr> pending_a, pending_b;  // unpaired images
   rosbag::View all(bag);
   if (all.size() == 0) return stats;
   const ros::Time begin = all.getBeginTime() + ros::Duration(o.start);
@@ -92,6 +192,40 @@ BagInputStats playBag(const std::string& bag_path, const BagInputOptions& o,
         sinks.measurement(conversions::relativeFromOdometry(*last_odom, *msg, o.odom_sensor_id));
       }
       last_odom = msg;
+    } else if (visual_on && (mi.getTopic() == image_a || mi.getTopic() == image_b)) {
+      const auto msg = mi.instantiate<sensor_msgs::Image>();
+      if (!msg) continue;
+      auto& mine = mi.getTopic() == image_a ? pending_a : pending_b;
+      auto& other = mi.getTopic() == image_a ? pending_b : pending_a;
+      // Exact-stamp pairing (as the nodelet's ExactTime policy); older partners are unpaired.
+      while (!other.empty() && other.front()->header.stamp < msg->header.stamp) {
+        other.pop_front();
+        ++stats.dropped["visual_unpaired"];
+      }
+      if (other.empty() || other.front()->header.stamp != msg->header.stamp) {
+        mine.push_back(msg);
+        if (mine.size() > 10) {
+          mine.pop_front();
+          ++stats.dropped["visual_unpaired"];
+        }
+        continue;
+      }
+      const auto a = mi.getTopic() == image_a ? msg : other.front();
+      const auto b = mi.getTopic() == image_a ? other.front() : msg;
+      other.pop_front();
+      std::string why;
+      const auto ia = conversions::monoImage(a, &why);
+      const auto ib = rgbd ? conversions::depthImage(b, &why) : conversions::monoImage(b, &why);
+      if (!ia || !ib) {
+        ++stats.dropped["visual_" + why.substr(0, why.find(':'))];
+        continue;
+      }
+      ++stats.visual_frames;
+      if (rgbd && sinks.rgbd) sinks.rgbd(conversions::toSec(a->header.stamp), ia->image, ib->image);
+      if (!rgbd && sinks.stereo) {
+        sinks.stereo(conversions::toSec(a->header.stamp), conversions::toSec(b->header.stamp),
+                     ia->image, ib->image);
+      }
     } else {
       const auto msg = mi.instantiate<dynamic_fusion_slam::SensorMeasurement>();
       if (!msg) continue;

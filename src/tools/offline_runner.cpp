@@ -7,6 +7,10 @@
  *   offline_runner --bag in.bag --out /tmp/run [--estimator dead_reckoning]
  *                  [--source imu|odometry|imu_odometry] [--no-odom] [--duration S]
  *   offline_runner --scenario scenarios/indoor_hall.yaml --out /tmp/run [--duration S] ...
+ *   [--visual stereo|rgbd]  runs the visual front-end in the pipeline on the bag's camera
+ *                           topics (camera model from camera_info + /tf_static) or on the
+ *                           simulator's camera (rendering enabled); e.g. stereo-only odometry:
+ *                           --visual stereo --source odometry --sensor stereo
  *
  * writes /tmp/run.tum, /tmp/run_latency.csv and /tmp/run_status.csv; with --scenario the
  * simulator streams straight into the pipeline (no bag on disk, stamps as `simulate` writes
@@ -17,6 +21,7 @@
 #include "dynamic_fusion_slam/core/fusion/odometry_increment.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/pipeline/pipeline.h"
+#include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/ros/bag_input.h"
 
 #include <chrono>
@@ -57,6 +62,12 @@ class StreamSink : public dfs::core::sim::SimSink {
     last_ = r;
     have_last_ = true;
   }
+  void onStereo(const dfs::core::sim::StereoFrame& f) override {
+    pipeline_.addStereo(f.stamp + epoch_, f.left, f.right);
+  }
+  void onRgbd(const dfs::core::sim::RgbdFrame& f) override {
+    pipeline_.addRgbd(f.stamp + epoch_, f.image, f.depth);
+  }
   void onGroundTruth(const dfs::core::NavState& s) override {
     ground_truth.push_back({s.t + epoch_, s.pose});
   }
@@ -76,7 +87,8 @@ class StreamSink : public dfs::core::sim::SimSink {
 void usage() {
   std::cerr << "usage: offline_runner (--bag FILE | --scenario FILE.yaml) --out PREFIX [--estimator NAME]\n"
                "         [--source imu|odometry|imu_odometry] [--sensor ID] [--no-odom]\n"
-               "         [--imu-topic T] [--odom-topic T] [--start S] [--duration S]\n";
+               "         [--imu-topic T] [--odom-topic T] [--start S] [--duration S]\n"
+               "         [--visual stereo|rgbd]\n";
 }
 }  // namespace
 
@@ -102,6 +114,7 @@ int main(int argc, char** argv) {
     else if (a == "--odom-topic" && has) in.odom_topic = argv[++i];
     else if (a == "--start" && has) in.start = std::atof(argv[++i]);
     else if (a == "--duration" && has) in.duration = std::atof(argv[++i]);
+    else if (a == "--visual" && has) in.visual = argv[++i];
     else {
       usage();
       return 2;
@@ -116,11 +129,34 @@ int main(int argc, char** argv) {
     std::cerr << "invalid estimator options: " << err << "\n";
     return 2;
   }
+  if (!in.visual.empty() && in.visual != "stereo" && in.visual != "rgbd") {
+    std::cerr << "--visual must be stereo or rgbd\n";
+    return 2;
+  }
+  const bool rgbd = in.visual == "rgbd";
+  dfs::core::visual::VisualOdometryOptions vo_options;
+  vo_options.sensor_id = rgbd ? "rgbd" : "stereo";
   dfs::core::Pipeline pipeline(dfs::core::makeEstimator(est));
   dfs::BagInputSinks sinks;
   sinks.imu = [&pipeline](const dfs::core::ImuSample& s) { pipeline.addImu(s); };
   sinks.measurement = [&pipeline](const dfs::core::SensorMeasurement& m) {
     pipeline.addMeasurement(m);
+  };
+  sinks.visual_setup = [&pipeline, &vo_options](const dfs::VisualCameraSetup& setup) {
+    std::string why;
+    auto vo = dfs::makeVisualOdometry(setup, vo_options, &why);
+    if (!vo) {
+      std::cerr << "visual front-end not configured: " << why << "\n";
+      return false;
+    }
+    pipeline.setVisualOdometry(std::move(vo));
+    return true;
+  };
+  sinks.stereo = [&pipeline](double tl, double tr, const cv::Mat& l, const cv::Mat& r) {
+    pipeline.addStereo(tl, tr, l, r);
+  };
+  sinks.rgbd = [&pipeline](double t, const cv::Mat& image, const cv::Mat& depth) {
+    pipeline.addRgbd(t, image, depth);
   };
   const auto t0 = std::chrono::steady_clock::now();
   dfs::BagInputStats stats;
@@ -130,9 +166,23 @@ int main(int argc, char** argv) {
     } else {
       dfs::core::sim::ScenarioOptions so = dfs::core::sim::loadScenario(scenario);
       if (in.duration > 0.0) so.duration = in.duration;
-      so.camera.enabled = false;  // no visual front-end in the pipeline yet: skip rendering
+      // The camera is rendered only when a visual front-end runs on it.
+      so.camera.enabled = so.camera.enabled && !in.visual.empty();
+      if (!in.visual.empty()) {
+        so.camera.mode = rgbd ? dfs::core::sim::CameraMode::Rgbd : dfs::core::sim::CameraMode::Stereo;
+      }
       so.lidar.enabled = false;   // no LiDAR front-end in the pipeline yet
       dfs::core::sim::Simulator simulator(so);
+      if (so.camera.enabled) {
+        std::string why;
+        auto vo = dfs::core::makeSimVisualOdometry(simulator.rig(), rgbd, vo_options, &why,
+                                                   so.camera.depth_min, so.camera.depth_max);
+        if (!vo) {
+          std::cerr << "visual front-end not configured: " << why << "\n";
+          return 1;
+        }
+        pipeline.setVisualOdometry(std::move(vo));
+      }
       StreamSink sink(pipeline, simulator.rig().T_base_imu, 1000.0, in.use_odom);
       simulator.run(sink);
       stats.imu = sink.imu;
@@ -166,6 +216,12 @@ int main(int argc, char** argv) {
   std::printf("inputs           imu %ld, odometry %ld, measurements %ld\n", stats.imu, stats.odom,
               stats.measurements);
   for (const auto& d : stats.dropped) std::printf("dropped          %s: %ld\n", d.first.c_str(), d.second);
+  if (pipeline.hasVisualOdometry()) {
+    std::printf("visual           %ld frames, %ld valid measurements\n", pipeline.visualFrames(),
+                pipeline.visualValid());
+    for (const auto& d : pipeline.visualDrops())
+      std::printf("  not valid      %s: %ld\n", d.first.c_str(), d.second);
+  }
   std::printf("refused          %zu\n", pipeline.rejections().size());
   std::printf("poses            %zu -> %s.tum\n", pipeline.trajectory().size(), out.c_str());
   std::printf("latency [ms]     median %.4f  p99 %.4f  max %.4f over %zu frames\n", ls.median,

@@ -7,9 +7,13 @@
 #pragma once
 
 #include "dynamic_fusion_slam/core/types.h"
+#include "dynamic_fusion_slam/core/visual/visual_odometry.h"
+
+#include <opencv2/core.hpp>
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 
 namespace dynamic_fusion_slam {
@@ -21,6 +25,16 @@ struct BagInputOptions {
   std::string base_frame = "base_link";
   std::string odom_sensor_id = "wheel_odom";
   bool use_odom = true;
+  /// Visual input: "" (none), "stereo" or "rgbd". Images go to the stereo / rgbd sinks after
+  /// visual_setup was called once with the camera model (first valid camera_info per topic).
+  std::string visual;
+  std::string stereo_left_topic = "/stereo/left/image_raw";
+  std::string stereo_right_topic = "/stereo/right/image_raw";
+  std::string stereo_left_info_topic = "/stereo/left/camera_info";
+  std::string stereo_right_info_topic = "/stereo/right/camera_info";
+  std::string rgbd_image_topic = "/rgbd/image";
+  std::string rgbd_depth_topic = "/rgbd/depth";
+  std::string rgbd_info_topic = "/rgbd/camera_info";
   double start = 0.0;      ///< seconds skipped from the bag's start
   double duration = -1.0;  ///< seconds read (-1: all)
 };
@@ -30,12 +44,39 @@ struct BagInputStats {
   long imu = 0;
   long odom = 0;
   long measurements = 0;
+  long visual_frames = 0;  ///< stereo pairs / RGB-D frames handed to the sinks
   std::map<std::string, long> dropped;
 };
+
+/// The camera as the bag describes it: calibrations from camera_info, extrinsics from /tf_static.
+struct VisualCameraSetup {
+  bool rgbd = false;
+  core::visual::CameraCalibration left;   ///< left (or RGB-D) camera
+  core::visual::CameraCalibration right;  ///< stereo only
+  core::Pose3 T_base_camera = core::Pose3::Identity();  ///< left camera -> base
+  bool have_T_right_left = false;         ///< both camera frames found on /tf_static
+  core::Pose3 T_right_left = core::Pose3::Identity();
+};
+
+/**
+ * The front-end for a camera setup, the same way the nodelet builds it: a right P with a
+ * baseline gives a rectified rig from camera_info, otherwise the rig comes from the raw
+ * calibrations and T_right_left. nullptr with the reason in *why when unusable.
+ */
+std::unique_ptr<core::visual::VisualOdometry> makeVisualOdometry(
+    const VisualCameraSetup& setup, core::visual::VisualOdometryOptions options, std::string* why,
+    double min_depth_m = 0.3, double max_depth_m = 10.0);
 
 struct BagInputSinks {
   std::function<void(const core::ImuSample&)> imu;
   std::function<void(const core::SensorMeasurement&)> measurement;
+  /// Called once before the first image; returning false disables the visual input.
+  std::function<bool(const VisualCameraSetup&)> visual_setup;
+  /// A stereo pair of equal stamps (mono8 views, valid during the call) [s].
+  std::function<void(double t_left, double t_right, const cv::Mat& left, const cv::Mat& right)>
+      stereo;
+  /// An RGB-D frame: mono8 image and depth (32FC1 m or 16UC1 mm) [s].
+  std::function<void(double t, const cv::Mat& image, const cv::Mat& depth)> rgbd;
 };
 
 /// Plays @p bag_path into the sinks; throws std::runtime_error when the bag cannot be read.
