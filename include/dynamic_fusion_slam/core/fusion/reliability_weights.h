@@ -13,7 +13,7 @@
  *   prediction) and its covariance Sigma, d^2 = nu^T Sigma^-1 nu is chi-square with `dof`
  *   degrees of freedom for a consistent sensor, E[d^2] = dof. The part is its excess over that
  *   expectation, M = min(max(0, d^2 / dof - 1), kMaxMahalanobisPart): a consistent sensor
- *   scores ~0 (mean 0.2 for dof = 6), a sensor whose innovations are 3 sigma per component
+ *   scores ~0 (mean 2 f_6(6) = 0.224 for dof = 6), a sensor whose innovations are 3 sigma per component
  *   scores 8. No innovation this step (NaN, negative, dof < 1): M = 0.
  * - **Quality-change part Q** in [0, 4], from QualityFigures, each cue in [0, 1], summed:
  *   entropy drop max(0, (H_ref - H) / H_ref); inlier-ratio drop max(0, r_ref - r);

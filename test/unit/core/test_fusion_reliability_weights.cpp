@@ -1,0 +1,206 @@
+// Eq. 2: composite score, smoothing with the temporal prior, softmax weights.
+#include "dynamic_fusion_slam/core/fusion/reliability_weights.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace dynamic_fusion_slam::core;
+
+namespace {
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+ReliabilityInput innovation(double d2) {
+  ReliabilityInput in;
+  in.mahalanobis_sq = d2;
+  in.dof = 6;
+  return in;
+}
+}  // namespace
+
+TEST(FusionReliabilityWeights, MahalanobisPartNormalisedByDof) {
+  EXPECT_DOUBLE_EQ(mahalanobisPart(6.0, 6), 0.0);   // at the chi-square expectation
+  EXPECT_DOUBLE_EQ(mahalanobisPart(3.0, 6), 0.0);   // below it: clamped at 0
+  EXPECT_DOUBLE_EQ(mahalanobisPart(54.0, 6), 8.0);  // 3 sigma per component: 9 - 1
+  EXPECT_DOUBLE_EQ(mahalanobisPart(12.0, 3), 3.0);
+  EXPECT_DOUBLE_EQ(mahalanobisPart(1e9, 6), kMaxMahalanobisPart);
+  EXPECT_DOUBLE_EQ(mahalanobisPart(kNaN, 6), 0.0);
+  EXPECT_DOUBLE_EQ(mahalanobisPart(-1.0, 6), 0.0);
+  EXPECT_DOUBLE_EQ(mahalanobisPart(10.0, 0), 0.0);
+}
+
+TEST(FusionReliabilityWeights, QualityChangePart) {
+  QualityFigures q;
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, 7.0, 0.9), 0.0);  // nothing available
+  q.entropy = 3.5;       // half the reference: 0.5
+  q.inlier_ratio = 0.6;  // 0.3 below the reference
+  q.degeneracy = 0.2;
+  q.frozen = true;
+  EXPECT_NEAR(qualityChangePart(q, 7.0, 0.9), 0.5 + 0.3 + 0.2 + 1.0, 1e-12);
+  EXPECT_NEAR(qualityChangePart(q, -1.0, -1.0), 0.2 + 1.0, 1e-12);  // no references yet
+  q.frozen = false;
+  q.degeneracy = 0.0;
+  q.entropy = 8.0;  // increases are not penalised
+  q.inlier_ratio = 0.95;
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, 7.0, 0.9), 0.0);
+  q.entropy = kNaN;
+  q.degeneracy = kNaN;
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, 7.0, 0.9), 0.0);
+}
+
+TEST(FusionReliabilityWeights, SoftmaxRescaledToSensorCount) {
+  const std::vector<double> equal = softmaxWeights({2.0, 2.0, 2.0}, 1.0, 0.01);
+  for (double w : equal) EXPECT_DOUBLE_EQ(w, 1.0);  // equal scores: exactly 1
+  // S = {0, ln 2}: exp terms 1 and 1/2, N = 2 -> 4/3 and 2/3.
+  const std::vector<double> w = softmaxWeights({0.0, std::log(2.0)}, 1.0, 0.0);
+  EXPECT_NEAR(w[0], 4.0 / 3.0, 1e-12);
+  EXPECT_NEAR(w[1], 2.0 / 3.0, 1e-12);
+  // alpha = 2 doubles the gap: exp terms 1 and 1/4 -> 1.6 and 0.4.
+  const std::vector<double> w2 = softmaxWeights({0.0, std::log(2.0)}, 2.0, 0.0);
+  EXPECT_NEAR(w2[0], 1.6, 1e-12);
+  EXPECT_NEAR(w2[1], 0.4, 1e-12);
+  // Lower bound, non-finite scores, huge scores (no overflow), alpha 0, empty.
+  const std::vector<double> lb = softmaxWeights({0.0, 100.0}, 1.0, 0.01);
+  EXPECT_NEAR(lb[0], 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(lb[1], 0.01);
+  const std::vector<double> nf = softmaxWeights({1e300, kNaN, 0.0}, 1.0, 0.05);
+  EXPECT_DOUBLE_EQ(nf[0], 0.05);
+  EXPECT_DOUBLE_EQ(nf[1], 0.05);
+  EXPECT_NEAR(nf[2], 3.0, 1e-12);
+  const std::vector<double> big = softmaxWeights({1e5, 1e5}, 20.0, 0.0);
+  EXPECT_DOUBLE_EQ(big[0], 1.0);
+  for (double v : softmaxWeights({0.0, 5.0}, 0.0, 0.01)) EXPECT_DOUBLE_EQ(v, 1.0);
+  EXPECT_TRUE(softmaxWeights({}, 1.0, 0.01).empty());
+}
+
+TEST(FusionReliabilityWeights, SmoothingWithTemporalPrior) {
+  ReliabilityOptions o;
+  o.window_k = 2;
+  o.temporal_prior = 0.5;
+  ReliabilityWeights rw(o);
+  // raw 2, mean_K 2, first step: smoothed = 2.
+  ScoreParts p = rw.update("lidar", innovation(18.0));
+  EXPECT_DOUBLE_EQ(p.mahalanobis, 2.0);
+  EXPECT_DOUBLE_EQ(p.raw, 2.0);
+  EXPECT_DOUBLE_EQ(p.smoothed, 2.0);
+  // raw 0, mean_K {2, 0} = 1: 0.5 * 2 + 0.5 * 1 = 1.5.
+  p = rw.update("lidar", innovation(6.0));
+  EXPECT_DOUBLE_EQ(p.raw, 0.0);
+  EXPECT_DOUBLE_EQ(p.smoothed, 1.5);
+  // raw 4, mean_K {0, 4} = 2: 0.5 * 1.5 + 0.5 * 2 = 1.75.
+  p = rw.update("lidar", innovation(30.0));
+  EXPECT_DOUBLE_EQ(p.smoothed, 1.75);
+  // gated, no innovation: raw = g_f * 1 = 5, mean_K {4, 5} = 4.5: 0.875 + 2.25 = 3.125.
+  ReliabilityInput gated;
+  gated.gated = true;
+  p = rw.update("lidar", gated);
+  EXPECT_DOUBLE_EQ(p.failure, 1.0);
+  EXPECT_DOUBLE_EQ(p.raw, 5.0);
+  EXPECT_DOUBLE_EQ(p.smoothed, 3.125);
+  EXPECT_DOUBLE_EQ(rw.score("lidar"), 3.125);
+  EXPECT_DOUBLE_EQ(rw.parts("lidar").raw, 5.0);
+}
+
+TEST(FusionReliabilityWeights, QualityReferenceFollowsTheSensor) {
+  ReliabilityOptions o;
+  o.window_k = 3;
+  ReliabilityWeights rw(o);
+  ReliabilityInput in;
+  in.quality.entropy = 7.0;
+  in.quality.inlier_ratio = 0.9;
+  EXPECT_DOUBLE_EQ(rw.update("cam", in).quality, 0.0);  // no reference yet
+  in.quality.entropy = 5.0;
+  EXPECT_NEAR(rw.update("cam", in).quality, 2.0 / 7.0, 1e-12);
+  in.quality.entropy = 6.0;  // reference mean(7, 5) = 6
+  EXPECT_DOUBLE_EQ(rw.update("cam", in).quality, 0.0);
+  ReliabilityInput bad = in;  // an invalid frame: no Q, F = 1, not in the reference
+  bad.invalid = true;
+  bad.quality.entropy = 0.0;
+  ScoreParts p = rw.update("cam", bad);
+  EXPECT_DOUBLE_EQ(p.quality, 0.0);
+  EXPECT_DOUBLE_EQ(p.failure, 1.0);
+  in.quality.entropy = 3.0;  // reference mean(7, 5, 6) = 6 -> drop 0.5
+  EXPECT_NEAR(rw.update("cam", in).quality, 0.5, 1e-12);
+}
+
+TEST(FusionReliabilityWeights, FailureFlagsAndExtraPenalty) {
+  ReliabilityWeights rw;
+  ReliabilityInput in = innovation(6.0);
+  in.quality.dropout_count = 2;
+  EXPECT_DOUBLE_EQ(rw.update("a", in).failure, 1.0);
+  in = innovation(6.0);
+  in.timeout = true;
+  EXPECT_DOUBLE_EQ(rw.update("b", in).failure, 1.0);
+  in = innovation(6.0);
+  in.extra_penalty = 2.0;
+  ScoreParts p = rw.update("c", in);
+  EXPECT_DOUBLE_EQ(p.failure, 0.0);
+  EXPECT_DOUBLE_EQ(p.raw, 2.0);
+  in.extra_penalty = kNaN;
+  EXPECT_DOUBLE_EQ(rw.update("d", in).raw, 0.0);
+}
+
+TEST(FusionReliabilityWeights, WeightsAcrossSensors) {
+  ReliabilityWeights rw;
+  for (int k = 0; k < 20; ++k) {
+    rw.update("lidar", innovation(6.0));
+    rw.update("stereo", innovation(6.0));
+  }
+  EXPECT_DOUBLE_EQ(rw.weight("lidar"), 1.0);  // consistent sensors fuse as plain IC weighting
+  EXPECT_DOUBLE_EQ(rw.weight("stereo"), 1.0);
+  EXPECT_DOUBLE_EQ(rw.weight("unknown"), 1.0);
+  // A third sensor 3 sigma off every step: constant raw 8 -> smoothed exactly 8.
+  for (int k = 0; k < 20; ++k) rw.update("odom", innovation(54.0));
+  EXPECT_DOUBLE_EQ(rw.score("odom"), 8.0);
+  const double e = std::exp(-8.0);
+  EXPECT_NEAR(rw.weight("lidar"), 3.0 / (2.0 + e), 1e-12);
+  EXPECT_DOUBLE_EQ(rw.weight("odom"), 0.01);  // 3e/(2+e) = 5e-4 < min_weight
+  const auto all = rw.weights();
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_DOUBLE_EQ(all.at("stereo"), all.at("lidar"));
+  rw.remove("odom");
+  EXPECT_DOUBLE_EQ(rw.weight("lidar"), 1.0);
+
+  ReliabilityOptions off;
+  off.enabled = false;
+  ReliabilityWeights fixed(off);
+  fixed.update("lidar", innovation(6.0));
+  fixed.update("odom", innovation(600.0));
+  EXPECT_DOUBLE_EQ(fixed.weight("odom"), 1.0);
+  EXPECT_DOUBLE_EQ(fixed.weights().at("lidar"), 1.0);
+  EXPECT_GT(fixed.score("odom"), 0.0);  // scores still reported
+}
+
+TEST(FusionReliabilityWeights, ConsistentSensorScoresNearZero) {
+  // For X ~ chi2(k): E[(X - k)^+] = 2 k f_k(k), so E[M] = E[max(0, X/6 - 1)] = 2 f_6(6)
+  // = 2 * 6^2 e^-3 / (2^3 Gamma(3)) = 4.5 e^-3 = 0.2240. Deterministic chi2(6) draws: the sum of
+  // three -2 log(U) (each chi2(2)) from a fixed LCG.
+  std::uint64_t state = 12345;
+  auto uniform = [&state]() {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (static_cast<double>(state >> 11) + 0.5) / 9007199254740992.0;
+  };
+  double sum = 0.0;
+  const int n = 50000;
+  for (int k = 0; k < n; ++k) {
+    double d2 = 0.0;
+    for (int j = 0; j < 3; ++j) d2 += -2.0 * std::log(uniform());
+    sum += mahalanobisPart(d2, 6);
+  }
+  EXPECT_NEAR(sum / n, 4.5 * std::exp(-3.0), 0.01);
+}
+
+TEST(FusionReliabilityWeights, OptionsFromFusionCfg) {
+  AdaptiveFusionOptions a;
+  a.alpha = 2.5;
+  a.window_k = 7;
+  const ReliabilityOptions r = ReliabilityOptions::from(a);
+  EXPECT_DOUBLE_EQ(r.alpha, 2.5);
+  EXPECT_EQ(r.window_k, 7);
+  EXPECT_EQ(r.validate(), "");
+  EXPECT_FALSE(ReliabilityOptions::from(a.staticFusion()).enabled);
+  ReliabilityOptions bad;
+  bad.alpha = -1.0;
+  EXPECT_NE(bad.validate(), "");
+}
