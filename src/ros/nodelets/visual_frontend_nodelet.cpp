@@ -78,8 +78,8 @@ class VisualFrontendNodelet : public nodelet::Nodelet {
   void rgbdCb(const Image::ConstPtr& image, const Image::ConstPtr& depth);
   void leftInfoCb(const sensor_msgs::CameraInfo::ConstPtr& msg) { info_[0] = msg; }
   void rightInfoCb(const sensor_msgs::CameraInfo::ConstPtr& msg) { info_[1] = msg; }
-  void leftRawCb(const Image::ConstPtr&) { ++received_[0]; }
-  void rightRawCb(const Image::ConstPtr&) { ++received_[1]; }
+  /// ExactTime gave up on an incomplete pair (the partner with the same stamp never came).
+  void unpairedCb(const Image::ConstPtr& a, const Image::ConstPtr& b);
   void reconfigureCb(dynamic_fusion_slam::VisualConfig& config, uint32_t level);
   void timerCb(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -116,7 +116,6 @@ class VisualFrontendNodelet : public nodelet::Nodelet {
   ros::Timer timer_;
 
   sensor_msgs::CameraInfo::ConstPtr info_[2];
-  long received_[2] = {0, 0};
   long frames_ = 0, published_ = 0, valid_ = 0;
   ros::Time last_stamp_;
   core::visual::VisualOdometryResult last_;
@@ -168,13 +167,14 @@ void VisualFrontendNodelet::onInit() {
   const std::string b = stereo ? "stereo/right/image_raw" : "rgbd/depth";
   image_sub_[0].subscribe(nh, a, q);
   image_sub_[1].subscribe(nh, b, q);
-  image_sub_[0].registerCallback(&VisualFrontendNodelet::leftRawCb, this);
-  image_sub_[1].registerCallback(&VisualFrontendNodelet::rightRawCb, this);
   if (options_.sync == VisualNodeletOptions::Sync::Exact) {
     exact_sync_ = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(
         ExactPolicy(q), image_sub_[0], image_sub_[1]);
     if (stereo) exact_sync_->registerCallback(&VisualFrontendNodelet::stereoCb, this);
     else exact_sync_->registerCallback(&VisualFrontendNodelet::rgbdCb, this);
+    exact_sync_->registerDropCallback(boost::bind(&VisualFrontendNodelet::unpairedCb, this,
+                                                  boost::placeholders::_1,
+                                                  boost::placeholders::_2));
   } else {
     approx_sync_ = std::make_unique<message_filters::Synchronizer<ApproxPolicy>>(
         ApproxPolicy(q), image_sub_[0], image_sub_[1]);
@@ -359,16 +359,15 @@ void VisualFrontendNodelet::handle(const std_msgs::Header& header,
   updater_->update();
 }
 
+void VisualFrontendNodelet::unpairedCb(const Image::ConstPtr& a, const Image::ConstPtr& b) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (a && b) return;  // a complete pair is never dropped unless superseded
+  drop("unsynchronised", std::string(a ? "left/image" : "right/depth") +
+                             " image without a partner of the same stamp (exact sync)");
+}
+
 void VisualFrontendNodelet::timerCb(const ros::TimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
-  // Images that never formed a pair: the synchroniser holds at most queue_size of them.
-  const long unmatched = std::max(received_[0], received_[1]) - frames_ - options_.queue_size;
-  if (unmatched > drop_counts_["unsynchronised_queue"]) {
-    drop_counts_["unsynchronised_queue"] = unmatched;
-    drop_reasons_["unsynchronised_queue"] = "images without a partner of the same stamp";
-    NODELET_WARN_THROTTLE(options_.warn_throttle, "visual: %ld images without a synchronised partner",
-                          unmatched);
-  }
   updater_->update();
 }
 
