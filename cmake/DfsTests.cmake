@@ -60,6 +60,14 @@ if(TARGET simulate)
     DEPENDS simulate ${PROJECT_SOURCE_DIR}/scenarios/indoor_hall.yaml
     COMMENT "simulating the rostests' bag")
   list(APPEND DFS_TEST_BAGS ${bag})
+  # RGB-D camera only (+ IMU, wheels): the visual front-end's RGB-D rostest.
+  set(bag ${DFS_TEST_SCRATCH}/indoor_hall_rgbd_short.bag)
+  add_custom_command(OUTPUT ${bag}
+    COMMAND simulate --scenario ${PROJECT_SOURCE_DIR}/scenarios/indoor_hall.yaml --out ${bag}
+            --duration 5 --rgbd --no-lidar
+    DEPENDS simulate ${PROJECT_SOURCE_DIR}/scenarios/indoor_hall.yaml
+    COMMENT "simulating the RGB-D rostest bag")
+  list(APPEND DFS_TEST_BAGS ${bag})
 endif()
 add_custom_target(${PROJECT_NAME}_test_bags DEPENDS ${DFS_TEST_BAGS})
 add_dependencies(tests ${PROJECT_NAME}_test_bags)

@@ -37,6 +37,10 @@ struct Listener {
 TEST(VisualFrontend, MeasurementsAtCameraRateWithCovarianceAndQuality) {
   ros::NodeHandle nh, pnh("~");
   double bag_seconds = 6.0, rate = 20.0, share = 0.8;
+  std::string sensor_id = "stereo";
+  pnh.getParam("sensor_id", sensor_id);
+  const int kind = sensor_id == "rgbd" ? dynamic_fusion_slam::SensorMeasurement::KIND_RGBD
+                                       : dynamic_fusion_slam::SensorMeasurement::KIND_STEREO;
   pnh.getParam("bag_seconds", bag_seconds);
   pnh.getParam("camera_rate", rate);
   pnh.getParam("min_rate_share", share);
@@ -65,9 +69,9 @@ TEST(VisualFrontend, MeasurementsAtCameraRateWithCovarianceAndQuality) {
   int valid = 0;
   double t_prev = -1.0;
   for (const auto& m : l.msgs) {
-    EXPECT_EQ(m->sensor_id, "stereo");
+    EXPECT_EQ(m->sensor_id, sensor_id);
     EXPECT_EQ(m->header.frame_id, "base_link");
-    EXPECT_EQ(m->kind, dynamic_fusion_slam::SensorMeasurement::KIND_STEREO);
+    EXPECT_EQ(m->kind, kind);
     EXPECT_GT(m->header.stamp.toSec(), t_prev) << "stamps must increase";
     t_prev = m->header.stamp.toSec();
     if (!m->valid) continue;
