@@ -128,7 +128,9 @@ TEST(FusionAdaptiveOptions, MirrorsEveryCfgParameter) {
       o.*m = lo - 1e-6 * std::max(1.0, std::abs(lo));
       EXPECT_TRUE(mentions(o.validate(), name));
       // (gamma_max and failed_threshold are then raised to their partners by clamped())
-      if (name != "gamma_max" && name != "failed_threshold") EXPECT_DOUBLE_EQ(o.clamped().*m, lo);
+      if (name != "gamma_max" && name != "failed_threshold") {
+        EXPECT_DOUBLE_EQ(o.clamped().*m, lo);
+      }
       o.*m = hi + 1e-6 * std::max(1.0, std::abs(hi));
       EXPECT_TRUE(mentions(o.validate(), name));
       o.*m = std::numeric_limits<double>::quiet_NaN();

@@ -1,6 +1,7 @@
 // Fault tolerance: observability table, mode decision, conservative step, re-anchoring.
 #include "dynamic_fusion_slam/core/fusion/fault_mode.h"
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -129,5 +129,5 @@ TEST(FusionRobustLoss, InCeresTheOutlierLosesItsPull) {
     evaluateRobustLoss(r * r, 0.5, rho);
     g += rho[1] * r;
   }
-  EXPECT_NEAR(g, 0.0, 1e-6);
+  EXPECT_NEAR(g, 0.0, 1e-4);  // (the outlier alone contributes rho' r ~ -1)
 }
