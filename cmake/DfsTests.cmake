@@ -4,6 +4,9 @@
 #   test/rostest/*.test        rostests; test/rostest/*_tester.cpp are their test nodes
 #   test/benchmarks/bench_*.cpp benchmarks: built, not run by ctest (scripts/benchmark.sh)
 find_package(rostest REQUIRED)
+find_package(roslaunch REQUIRED)
+# Every launch file must parse and name packages and nodes that exist.
+roslaunch_add_file_check(launch USE_TEST_DEPENDENCIES)
 
 # Where the real recorded data lives (tests skip with a message when it is absent).
 set(DFS_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "real sensor data")
