@@ -12,8 +12,8 @@
   <arg name="stereo" default="true"/>
   <arg name="rgbd" default="false"/>
   <arg name="odom" default="true"/>
-  <arg name="use_sim_time" default="$(eval arg('bag') != '')"/>
   <arg name="bag" default=""/>
+  <arg name="use_sim_time" default="$(eval arg('bag') != '')"/>
   <arg name="bag_rate" default="1.0"/>
   <arg name="rviz" default="false"/>
   <arg name="estimator" default="dead_reckoning"/>

@@ -1,6 +1,6 @@
 <!-- The fusion nodelet in an existing manager. -->
 <launch>
-  <arg name="manager"/>
+  <arg name="manager" default="dfs_manager"/>
   <arg name="odom" default="true"/>
   <arg name="estimator" default="dead_reckoning"/>
   <arg name="dead_reckoning_source" default="imu_odometry"/>

@@ -2,7 +2,7 @@
      Inputs: stereo/left|right/image_raw + camera_info, or rgbd/image|depth|camera_info;
      output: measurements (to the fusion) and visual/debug_image (lazy). -->
 <launch>
-  <arg name="manager"/>
+  <arg name="manager" default="dfs_manager"/>
   <arg name="mode" default="stereo"/>              <!-- stereo | rgbd -->
   <arg name="sync" default="exact"/>               <!-- exact | approximate -->
   <arg name="queue_size" default="10"/>
