@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -48,6 +49,9 @@ std::string ReliabilityOptions::validate() const {
   bad("entropy_gain", entropy_gain, 0.0, 10.0);
   bad("failure_gain", failure_gain, 0.0, 50.0);
   bad("min_weight", min_weight, 0.0, 1.0);
+  if (std::isnan(max_weight) || max_weight < min_weight || max_weight < 1.0) {
+    why << "max_weight=" << max_weight << " must be >= 1 and >= min_weight; ";
+  }
   return why.str();
 }
 
@@ -71,9 +75,15 @@ double qualityChangePart(const QualityFigures& q, double entropy_ref, double inl
 }
 
 std::vector<double> softmaxWeights(const std::vector<double>& scores, double alpha,
-                                   double min_weight) {
+                                   double min_weight, double max_weight) {
   std::vector<double> w(scores.size(), 1.0);
-  if (scores.empty() || !std::isfinite(alpha) || alpha <= 0.0) return w;
+  if (scores.empty()) return w;
+  if (!std::isfinite(alpha) || alpha <= 0.0) {
+    const double lo = std::isfinite(min_weight) ? min_weight : 0.0;
+    const double cap = std::isnan(max_weight) ? 1.0 : std::max(max_weight, lo);
+    for (double& wi : w) wi = std::min(wi, cap);
+    return w;
+  }
   std::vector<double> s(scores.size());
   for (std::size_t i = 0; i < scores.size(); ++i) {
     const double v = scores[i];
@@ -87,7 +97,9 @@ std::vector<double> softmaxWeights(const std::vector<double>& scores, double alp
   }
   const double n = static_cast<double>(s.size());
   const double lo = std::isfinite(min_weight) ? min_weight : 0.0;
-  for (double& wi : w) wi = std::max(lo, n * wi / sum);
+  const double hi = std::isnan(max_weight) ? std::numeric_limits<double>::infinity()
+                                            : std::max(max_weight, lo);
+  for (double& wi : w) wi = std::min(hi, std::max(lo, n * wi / sum));
   return w;
 }
 
@@ -126,17 +138,28 @@ ScoreParts ReliabilityWeights::update(const std::string& sensor_id, const Reliab
   return p;
 }
 
-std::map<std::string, double> ReliabilityWeights::weights() const {
+std::map<std::string, double> ReliabilityWeights::weights(const std::vector<std::string>& ids) const {
   std::map<std::string, double> out;
+  std::vector<std::string> unique;
+  for (const auto& id : ids) {
+    if (std::find(unique.begin(), unique.end(), id) == unique.end()) unique.push_back(id);
+  }
   std::vector<double> scores;
-  scores.reserve(sensors_.size());
-  for (const auto& kv : sensors_) scores.push_back(kv.second.last.smoothed);
+  scores.reserve(unique.size());
+  for (const auto& id : unique) scores.push_back(score(id));
   const std::vector<double> w =
-      options_.enabled ? softmaxWeights(scores, options_.alpha, options_.min_weight)
-                       : std::vector<double>(scores.size(), 1.0);
-  std::size_t i = 0;
-  for (const auto& kv : sensors_) out[kv.first] = w[i++];
+      options_.enabled
+          ? softmaxWeights(scores, options_.alpha, options_.min_weight, options_.max_weight)
+          : std::vector<double>(scores.size(), 1.0);
+  for (std::size_t i = 0; i < unique.size(); ++i) out[unique[i]] = w[i];
   return out;
+}
+
+std::map<std::string, double> ReliabilityWeights::weights() const {
+  std::vector<std::string> ids;
+  ids.reserve(sensors_.size());
+  for (const auto& kv : sensors_) ids.push_back(kv.first);
+  return weights(ids);
 }
 
 double ReliabilityWeights::weight(const std::string& sensor_id) const {

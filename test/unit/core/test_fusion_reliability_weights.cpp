@@ -172,6 +172,35 @@ TEST(FusionReliabilityWeights, WeightsAcrossSensors) {
   EXPECT_GT(fixed.score("odom"), 0.0);  // scores still reported
 }
 
+TEST(FusionReliabilityWeights, SubsetsAndCap) {
+  ReliabilityWeights rw;
+  for (int k = 0; k < 5; ++k) {
+    rw.update("lidar", innovation(6.0));
+    rw.update("stereo", innovation(6.0));
+    rw.update("odom", innovation(54.0));  // S = 8
+  }
+  // All three: the good ones are boosted to 3 / (2 + e^-8).
+  EXPECT_NEAR(rw.weights().at("stereo"), 3.0 / (2.0 + std::exp(-8.0)), 1e-12);
+  // Softmax over the sensors actually fused (odom left out): plain 1.
+  const auto fused = rw.weights({"lidar", "stereo", "lidar"});
+  ASSERT_EQ(fused.size(), 2u);
+  EXPECT_DOUBLE_EQ(fused.at("lidar"), 1.0);
+  EXPECT_DOUBLE_EQ(fused.at("stereo"), 1.0);
+  EXPECT_DOUBLE_EQ(rw.weights({"lidar", "new"}).at("new"), 1.0);  // unseen: score 0
+  // Cap at 1: nobody is trusted beyond its covariance.
+  ReliabilityOptions o;
+  o.max_weight = 1.0;
+  EXPECT_EQ(o.validate(), "");
+  rw.setOptions(o);
+  EXPECT_DOUBLE_EQ(rw.weight("lidar"), 1.0);
+  EXPECT_DOUBLE_EQ(rw.weight("odom"), 0.01);
+  const std::vector<double> capped = softmaxWeights({0.0, std::log(2.0)}, 1.0, 0.0, 1.0);
+  EXPECT_DOUBLE_EQ(capped[0], 1.0);
+  EXPECT_NEAR(capped[1], 2.0 / 3.0, 1e-12);
+  o.max_weight = 0.5;
+  EXPECT_NE(o.validate(), "");
+}
+
 TEST(FusionReliabilityWeights, ConsistentSensorScoresNearZero) {
   // For X ~ chi2(k): E[(X - k)^+] = 2 k f_k(k), so E[M] = E[max(0, X/6 - 1)] = 2 f_6(6)
   // = 2 * 6^2 e^-3 / (2^3 Gamma(3)) = 4.5 e^-3 = 0.2240. Deterministic chi2(6) draws: the sum of

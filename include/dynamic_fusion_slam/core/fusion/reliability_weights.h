@@ -36,7 +36,13 @@
  *
  * so equal scores give every sensor exactly 1 (healthy sensors fuse as plain inverse-
  * covariance weighting) and the weights sum to N before the lower bound. With the mechanism
- * disabled every weight is 1. A weight w scales the sensor's squared whitened residual
+ * disabled every weight is 1.
+ *
+ * Note: because the weights sum to N, a sensor with a high score pushes the others above 1
+ * (with 3 sensors and one bad, the two good ones get ~1.5), i.e. their information is
+ * boosted beyond their covariance. Two guards: weights(ids) takes the softmax over the
+ * sensors actually fused (leave Failed ones out), and ReliabilityOptions::max_weight (default
+ * +inf, the paper's formula; 1 keeps every covariance honest) caps the result. A weight w scales the sensor's squared whitened residual
  * (ceres::ScaledLoss with w, i.e. the residual by sqrt(w)).
  */
 #pragma once
@@ -45,6 +51,7 @@
 #include "dynamic_fusion_slam/core/types.h"
 
 #include <deque>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -65,6 +72,7 @@ struct ReliabilityOptions {
   double entropy_gain = 1.0;
   double failure_gain = 5.0;
   double min_weight = 0.01;
+  double max_weight = std::numeric_limits<double>::infinity();  ///< cap (not in the cfg)
 
   static ReliabilityOptions from(const AdaptiveFusionOptions& o);
   std::string validate() const;  ///< empty when valid
@@ -103,7 +111,8 @@ constexpr double kMaxScore = 1e6;
 /// w_i = max(min_weight, N softmax(-alpha S)_i), computed with the smallest score subtracted
 /// (no overflow). Empty in, empty out; alpha <= 0 or NaN gives all ones.
 std::vector<double> softmaxWeights(const std::vector<double>& scores, double alpha,
-                                   double min_weight);
+                                   double min_weight,
+                                   double max_weight = std::numeric_limits<double>::infinity());
 
 /**
  * Keeps each sensor's recent raw scores and quality figures (by sensor_id) and computes the
@@ -121,6 +130,9 @@ class ReliabilityWeights {
   double weight(const std::string& sensor_id) const;
   /// Weights of every known sensor.
   std::map<std::string, double> weights() const;
+  /// Weights with the softmax over @p ids only (e.g. the sensors not Failed); an id never
+  /// updated enters with score 0.
+  std::map<std::string, double> weights(const std::vector<std::string>& ids) const;
   /// Latest smoothed score (0 when unknown).
   double score(const std::string& sensor_id) const;
   /// Latest parts (zeros when unknown).
