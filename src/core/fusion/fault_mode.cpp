@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -28,6 +29,7 @@ std::string FaultModeOptions::validate() const {
   if (!std::isfinite(degeneracy_threshold) || degeneracy_threshold < 0.0 || degeneracy_threshold > 1.0) {
     why << "degeneracy_threshold must be in [0, 1]; ";
   }
+  if (conservative_exit_frames < 1) why << "conservative_exit_frames must be >= 1; ";
   return why.str();
 }
 
@@ -125,6 +127,22 @@ ConservativeStep conservativePropagate(const Vec3& velocity, const Mat6& cov_pv,
   out.covariance.block<3, 3>(3, 3) += out.velocity_correction * out.velocity_correction.transpose();
   out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();
   return out;
+}
+
+FusionMode ModeTracker::update(const ModeDecision& d) {
+  reanchor_ = false;
+  if (d.mode == FusionMode::Conservative) {
+    mode_ = FusionMode::Conservative;
+    exit_count_ = 0;
+    return mode_;
+  }
+  if (mode_ == FusionMode::Conservative) {
+    if (++exit_count_ < std::max(options_.conservative_exit_frames, 1)) return mode_;
+    reanchor_ = true;
+    exit_count_ = 0;
+  }
+  mode_ = d.mode;
+  return mode_;
 }
 
 LimitedCorrection limitReanchoring(const Eigen::VectorXd& delta, const Eigen::MatrixXd& covariance,

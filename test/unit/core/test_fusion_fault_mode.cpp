@@ -191,6 +191,32 @@ TEST(FusionFaultMode, ReanchoringLimitedToSigmas) {
   EXPECT_FALSE(limitReanchoring(Eigen::Vector3d(1, 0, 0), cov, 3.0).valid);  // size mismatch
 }
 
+TEST(FusionFaultMode, ModeTrackerFlagsTheReanchoringStep) {
+  ModeDecision normal, conservative, degraded;
+  conservative.mode = FusionMode::Conservative;
+  degraded.mode = FusionMode::Degraded;
+  ModeTracker now;  // exit_frames 1
+  EXPECT_EQ(now.update(normal), FusionMode::Normal);
+  EXPECT_EQ(now.update(conservative), FusionMode::Conservative);
+  EXPECT_FALSE(now.reanchor());
+  EXPECT_EQ(now.update(degraded), FusionMode::Degraded);
+  EXPECT_TRUE(now.reanchor());  // the step that leaves Conservative
+  EXPECT_EQ(now.update(normal), FusionMode::Normal);
+  EXPECT_FALSE(now.reanchor());
+
+  FaultModeOptions o;
+  o.conservative_exit_frames = 3;
+  ModeTracker slow(o);
+  slow.update(conservative);
+  EXPECT_EQ(slow.update(normal), FusionMode::Conservative);
+  EXPECT_EQ(slow.update(conservative), FusionMode::Conservative);  // flapping restarts the count
+  EXPECT_EQ(slow.update(normal), FusionMode::Conservative);
+  EXPECT_EQ(slow.update(normal), FusionMode::Conservative);
+  EXPECT_FALSE(slow.reanchor());
+  EXPECT_EQ(slow.update(normal), FusionMode::Normal);
+  EXPECT_TRUE(slow.reanchor());
+}
+
 TEST(FusionFaultMode, OptionsFromFusionCfg) {
   AdaptiveFusionOptions a;
   a.reanchor_sigma = 2.0;

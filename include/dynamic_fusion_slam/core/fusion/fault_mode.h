@@ -60,6 +60,9 @@ struct FaultModeOptions {
   double velocity_decay = 0.2;       ///< [1/s]
   double reanchor_sigma = 3.0;       ///< [standard deviations]
   double degeneracy_threshold = 0.5; ///< above: the sensor observes a subspace (not in the cfg)
+  /// Consecutive non-conservative decisions needed to leave Conservative (not in the cfg;
+  /// 1: leave at once, the health state machine's recovery_frames being the hysteresis).
+  int conservative_exit_frames = 1;
 
   static FaultModeOptions from(const AdaptiveFusionOptions& o);
   std::string validate() const;  ///< empty when valid
@@ -111,6 +114,28 @@ struct ConservativeStep {
 ConservativeStep conservativePropagate(const Vec3& velocity, const Mat6& cov_pv,
                                        const Mat3& unobserved, double decay,
                                        double accel_noise_density, double dt);
+
+/**
+ * The mode over time: enters Conservative at once, leaves it after conservative_exit_frames
+ * consecutive non-conservative decisions, and flags the step that leaves it so the estimator
+ * limits that correction with limitReanchoring().
+ */
+class ModeTracker {
+ public:
+  explicit ModeTracker(const FaultModeOptions& o = FaultModeOptions()) : options_(o) {}
+  /// Feeds one decision; returns the mode in force.
+  FusionMode update(const ModeDecision& d);
+  FusionMode mode() const { return mode_; }
+  /// True after the update that left Conservative (until the next update).
+  bool reanchor() const { return reanchor_; }
+  void reset() { mode_ = FusionMode::Normal; reanchor_ = false; exit_count_ = 0; }
+
+ private:
+  FaultModeOptions options_;
+  FusionMode mode_ = FusionMode::Normal;
+  bool reanchor_ = false;
+  int exit_count_ = 0;
+};
 
 struct LimitedCorrection {
   Eigen::VectorXd applied;    ///< the part to apply now
