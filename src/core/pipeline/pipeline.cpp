@@ -1,7 +1,10 @@
 #include "dynamic_fusion_slam/core/pipeline/pipeline.h"
 
+#include "dynamic_fusion_slam/core/lidar/body_frame.h"
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace dynamic_fusion_slam {
 namespace core {
@@ -38,6 +41,11 @@ void Pipeline::record() {
 }
 
 void Pipeline::addImu(const ImuSample& sample) {
+  if (lidar_ && sample.gyro.allFinite() && std::isfinite(sample.t) &&
+      (lidar_imu_.empty() || sample.t > lidar_imu_.back().t)) {
+    lidar_imu_.push_back(sample);
+    while (lidar_imu_.size() > 2 && lidar_imu_.front().t < sample.t - 1.0) lidar_imu_.pop_front();
+  }
   std::string why;
   if (!estimator_->addImu(sample, &why)) {
     rejections_.push_back(why);
@@ -113,6 +121,55 @@ visual::VisualOdometryResult Pipeline::addRgbd(double t, const cv::Mat& image,
   visual::VisualOdometryResult r = visual_->processRgbd(t, image, depth);
   feedVisual(r, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                     .count());
+  return r;
+}
+
+std::string Pipeline::setLidarOdometry(std::unique_ptr<lidar::LidarOdometry> lo,
+                                       const Pose3& T_base_lidar) {
+  lidar_imu_.clear();
+  if (!lo) {
+    lidar_.reset();
+    return "";
+  }
+  lidar::LidarOdometryOptions o = lo->options();
+  o.R_lidar_imu = T_base_lidar.linear().transpose();
+  const std::string err = lo->setOptions(o);
+  if (!err.empty()) return err;
+  lidar_ = std::move(lo);
+  T_base_lidar_ = T_base_lidar;
+  return "";
+}
+
+lidar::LidarResult Pipeline::addLidarSweep(const lidar::LidarSweep& sweep) {
+  ++lidar_sweeps_;
+  if (!lidar_) {
+    lidar::LidarResult r;
+    r.reason = "no lidar front-end configured";
+    ++lidar_drops_[r.reason];
+    return r;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<ImuSample> imu(lidar_imu_.begin(), lidar_imu_.end());
+  lidar::LidarResult r = lidar_->process(sweep, imu.empty() ? nullptr : &imu);
+  const double frontend_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!r.reason.empty()) ++lidar_drops_[r.reason.substr(0, r.reason.find(':'))];
+  if (!r.valid) return r;  // the map-building first sweep or a dropped one: nothing to fuse
+  ++lidar_valid_;
+  const SensorMeasurement m = lidar::toBodyFrame(r.measurement, T_base_lidar_);
+  const auto t1 = std::chrono::steady_clock::now();
+  std::string why;
+  const bool ok = estimator_->addMeasurement(m, &why);
+  const auto t2 = std::chrono::steady_clock::now();
+  latencies_.push_back({m.t_end, m.sensor_id,
+                        frontend_ms + std::chrono::duration<double, std::milli>(t2 - t1).count(),
+                        ok});
+  if (!ok) {
+    rejections_.push_back(why);
+    return r;
+  }
+  record();
+  status_log_.push_back(estimator_->status());
   return r;
 }
 

@@ -8,10 +8,12 @@
 #pragma once
 
 #include "dynamic_fusion_slam/core/fusion/estimator.h"
+#include "dynamic_fusion_slam/core/lidar/lidar_odometry.h"
 #include "dynamic_fusion_slam/core/visual/visual_odometry.h"
 
 #include <opencv2/core.hpp>
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <ostream>
@@ -54,6 +56,29 @@ class Pipeline {
   bool hasVisualOdometry() const { return static_cast<bool>(visual_); }
   /// The owned front-end, or nullptr.
   const visual::VisualOdometry* visualOdometry() const { return visual_.get(); }
+
+  /**
+   * Gives the pipeline its own LiDAR front-end (nullptr removes it). @p T_base_lidar [m, rad]
+   * is the extrinsic LiDAR -> body: the IMU samples addImu() receives (body frame) are
+   * buffered for deskew with R_lidar_imu = R_base_lidar^T (set here in the front-end's
+   * options), and each measurement is converted to the body frame (lidar::toBodyFrame).
+   * Returns the front-end's option error (then nothing is installed), "" on success.
+   */
+  std::string setLidarOdometry(std::unique_ptr<lidar::LidarOdometry> lo,
+                               const Pose3& T_base_lidar = Pose3::Identity());
+  bool hasLidarOdometry() const { return static_cast<bool>(lidar_); }
+  const lidar::LidarOdometry* lidarOdometry() const { return lidar_.get(); }
+  /**
+   * One sweep (LiDAR frame, stamp = sweep start [s]) through the owned front-end with the
+   * buffered IMU; its body-frame measurement goes to the estimator when valid (the first
+   * sweep only builds the map). The latency record covers front-end plus estimator.
+   * Without a front-end the sweep is counted as dropped.
+   */
+  lidar::LidarResult addLidarSweep(const lidar::LidarSweep& sweep);
+  /// LiDAR sweeps seen, sweeps with a valid measurement, and drops per reason.
+  long lidarSweeps() const { return lidar_sweeps_; }
+  long lidarValid() const { return lidar_valid_; }
+  const std::map<std::string, long>& lidarDrops() const { return lidar_drops_; }
   /**
    * One stereo pair through the owned front-end; its measurement (also an invalid one, which
    * carries the quality figures) goes to the estimator. The latency record covers front-end
@@ -101,6 +126,13 @@ class Pipeline {
   long visual_frames_ = 0;
   long visual_valid_ = 0;
   std::map<std::string, long> visual_drops_;  ///< reason (text before the first ':') -> count
+
+  std::unique_ptr<lidar::LidarOdometry> lidar_;
+  Pose3 T_base_lidar_ = Pose3::Identity();
+  std::deque<ImuSample> lidar_imu_;  ///< body-frame IMU kept for deskew (about 1 s)
+  long lidar_sweeps_ = 0;
+  long lidar_valid_ = 0;
+  std::map<std::string, long> lidar_drops_;  ///< reason (text before the first ':') -> count
 };
 
 }  // namespace core
