@@ -35,7 +35,7 @@ add_message_files(DIRECTORY msg FILES
 add_service_files(DIRECTORY srv FILES SaveMap.srv SaveTrajectory.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
-generate_dynamic_reconfigure_options(cfg/Fusion.cfg cfg/Visual.cfg)
+generate_dynamic_reconfigure_options(cfg/Fusion.cfg cfg/Visual.cfg cfg/Lidar.cfg)
 
 catkin_package(
   INCLUDE_DIRS include

@@ -11,4 +11,8 @@
          base_class_type="nodelet::Nodelet">
     <description>Stereo or RGB-D visual odometry: relative motion with covariance and image-quality figures on `measurements`.</description>
   </class>
+  <class name="dynamic_fusion_slam/LidarFrontendNodelet" type="dynamic_fusion_slam::LidarFrontendNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>3D LiDAR odometry (deskew, edge/plane features, scan-to-local-map registration): relative motion with covariance and degeneracy figures on `measurements`.</description>
+  </class>
 </library>
