@@ -156,22 +156,27 @@ void ImuPreintegration::step(const Vec3& gyro, const Vec3& accel, double dt) {
   B.block<3, 3>(kErrV, 0) = 0.5 * dt2 * M * Jrh;
   B.block<3, 3>(kErrV, 3) = dt * Rmid;
 
-  // Covariance of (delta errors, bias drifts): F = [A -B; 0 I].
-  Mat15 F = Mat15::Identity();
-  F.topLeftCorner<9, 9>() = A;
-  F.topRightCorner<9, 6>() = -B;
+  // Covariance of (delta errors, bias drifts): F = [A -B; 0 I], cov = [C D; D^T E], in blocks.
   const double qg = options_.gyro_noise_density * options_.gyro_noise_density / dt;
   const double qa = options_.accel_noise_density * options_.accel_noise_density / dt;
-  Eigen::Matrix<double, 9, 9> Qm = Eigen::Matrix<double, 9, 9>::Zero();
-  Qm.noalias() = B.leftCols<3>() * B.leftCols<3>().transpose() * qg +
-                 B.rightCols<3>() * B.rightCols<3>().transpose() * qa;
-  Mat15 next = F * cov_ * F.transpose();
-  next.topLeftCorner<9, 9>() += Qm;
-  next.block<3, 3>(kErrBg, kErrBg).diagonal().array() +=
+  const Mat9 Cc = cov_.topLeftCorner<9, 9>();
+  const Eigen::Matrix<double, 9, 6> Dc = cov_.topRightCorner<9, 6>();
+  const Eigen::Matrix<double, 6, 6> Ec = cov_.bottomRightCorner<6, 6>();
+  const Eigen::Matrix<double, 9, 6> AD_BE = A * Dc - B * Ec;  // new top-right block
+  // A C A^T - A D B^T - B D^T A^T + B E B^T + noise.
+  Mat9 C_new = A * Cc * A.transpose();
+  const Mat9 ADBt = A * Dc * B.transpose();
+  C_new -= ADBt + ADBt.transpose();
+  C_new += B * Ec * B.transpose();
+  C_new.noalias() += B.leftCols<3>() * B.leftCols<3>().transpose() * qg +
+                     B.rightCols<3>() * B.rightCols<3>().transpose() * qa;
+  cov_.topLeftCorner<9, 9>() = 0.5 * (C_new + C_new.transpose());
+  cov_.topRightCorner<9, 6>() = AD_BE;
+  cov_.bottomLeftCorner<6, 9>() = AD_BE.transpose();
+  cov_.block<3, 3>(kErrBg, kErrBg).diagonal().array() +=
       options_.gyro_random_walk * options_.gyro_random_walk * dt;
-  next.block<3, 3>(kErrBa, kErrBa).diagonal().array() +=
+  cov_.block<3, 3>(kErrBa, kErrBa).diagonal().array() +=
       options_.accel_random_walk * options_.accel_random_walk * dt;
-  cov_ = 0.5 * (next + next.transpose());
 
   // Bias Jacobians: d/d(bg, ba) enters like -noise.
   jac_ = A * jac_ - B;
