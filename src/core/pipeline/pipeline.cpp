@@ -96,6 +96,7 @@ visual::VisualOdometryResult Pipeline::addStereo(double t_left, double t_right,
                                                  const cv::Mat& left, const cv::Mat& right) {
   if (!visual_) {
     visual::VisualOdometryResult r;
+    r.measurement.valid = false;
     r.reason = "no visual front-end configured";
     ++visual_frames_;
     ++visual_drops_[r.reason];
@@ -112,6 +113,7 @@ visual::VisualOdometryResult Pipeline::addRgbd(double t, const cv::Mat& image,
                                                const cv::Mat& depth) {
   if (!visual_) {
     visual::VisualOdometryResult r;
+    r.measurement.valid = false;
     r.reason = "no visual front-end configured";
     ++visual_frames_;
     ++visual_drops_[r.reason];

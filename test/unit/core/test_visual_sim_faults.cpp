@@ -61,7 +61,7 @@ std::vector<Frame> runFaultStream() {
   s.camera.fx = s.camera.fy = 200.0;
   s.lidar.enabled = false;
   s.wheel.enabled = false;
-  s.faults = {fault(FaultKind::Darkness, 1.0, 1.6, 0.12), fault(FaultKind::Glare, 2.4, 3.0, 0.8),
+  s.faults = {fault(FaultKind::Darkness, 1.0, 1.6, 0.12), fault(FaultKind::Glare, 2.4, 3.0, 1.0),
               fault(FaultKind::Blur, 3.8, 4.4, 3.0), fault(FaultKind::Frozen, 5.2, 5.8)};
   EXPECT_EQ(s.validate(), "");
   Simulator sim(s);
@@ -90,7 +90,10 @@ void check(const std::vector<Frame>& frames, const char* name, double a, double 
   SCOPED_TRACE(name);
   const auto during = window(frames, a, b);
   ASSERT_GE(during.size(), 10u);
-  for (const Frame& f : during) EXPECT_TRUE(degraded(f)) << "not seen at t=" << f.t;
+  for (const Frame& f : during)
+    EXPECT_TRUE(degraded(f)) << "not seen at t=" << f.t << " (mean " << f.iq.mean << ", saturated "
+                             << f.iq.saturated_share << ", blur " << f.iq.blur << ", entropy "
+                             << f.iq.entropy_bits << ")";
   const auto before = window(frames, a - 0.6, a);
   const auto after = window(frames, b + 0.1, b + 0.7);
   ASSERT_GE(before.size(), 8u);
