@@ -2,6 +2,7 @@
 
 #include "dynamic_fusion_slam/core/fusion/input_checks.h"
 #include "dynamic_fusion_slam/ros/conversions.h"
+#include "dynamic_fusion_slam/ros/lidar_conversions.h"
 #include "dynamic_fusion_slam/ros/visual_conversions.h"
 
 #include <dynamic_fusion_slam/SensorMeasurement.h>
@@ -11,6 +12,7 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <deque>
@@ -152,6 +154,8 @@ BagInputStats playBag(const std::string& bag_path, const BagInputOptions& o,
       topics.push_back(image_b);
     }
   }
+  if (o.lidar) topics.push_back(o.lidar_topic);
+  int lidar_state = 0;  // 0: not set up yet, 1: on, -1: refused / no extrinsic
   std::deque<sensor_msgs::Image::ConstPtr> pending_a, pending_b;  // unpaired images
   rosbag::View all(bag);
   if (all.size() == 0) return stats;
@@ -192,6 +196,26 @@ BagInputStats playBag(const std::string& bag_path, const BagInputOptions& o,
         sinks.measurement(conversions::relativeFromOdometry(*last_odom, *msg, o.odom_sensor_id));
       }
       last_odom = msg;
+    } else if (o.lidar && mi.getTopic() == o.lidar_topic) {
+      const auto msg = mi.instantiate<sensor_msgs::PointCloud2>();
+      if (!msg || lidar_state < 0) continue;
+      if (lidar_state == 0) {
+        core::Pose3 T_base_lidar;
+        if (!extrinsic(extrinsics, msg->header.frame_id, o.base_frame, &T_base_lidar)) {
+          ++stats.dropped["lidar_unknown_frame"];
+          continue;
+        }
+        lidar_state = !sinks.lidar_setup || sinks.lidar_setup(T_base_lidar) ? 1 : -1;
+        if (lidar_state < 0) continue;
+      }
+      core::lidar::LidarSweep sweep;
+      const std::string err = conversions::sweepFromMsg(*msg, &sweep);
+      if (!err.empty()) {
+        ++stats.dropped["lidar_" + err.substr(0, err.find(':'))];
+        continue;
+      }
+      ++stats.lidar_sweeps;
+      if (sinks.lidar) sinks.lidar(sweep);
     } else if (visual_on && (mi.getTopic() == image_a || mi.getTopic() == image_b)) {
       const auto msg = mi.instantiate<sensor_msgs::Image>();
       if (!msg) continue;

@@ -11,6 +11,9 @@
  *                           topics (camera model from camera_info + /tf_static) or on the
  *                           simulator's camera (rendering enabled); e.g. stereo-only odometry:
  *                           --visual stereo --source odometry --sensor stereo
+ *   [--lidar [--lidar-rings N]]  runs the LiDAR front-end in the pipeline on the bag's
+ *                           /points_raw (extrinsic from /tf_static) or on the simulator's
+ *                           LiDAR; e.g. LiDAR-only odometry: --lidar --source odometry --sensor lidar
  *
  * writes /tmp/run.tum, /tmp/run_latency.csv and /tmp/run_status.csv; with --scenario the
  * simulator streams straight into the pipeline (no bag on disk, stamps as `simulate` writes
@@ -21,6 +24,7 @@
 #include "dynamic_fusion_slam/core/fusion/odometry_increment.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/pipeline/pipeline.h"
+#include "dynamic_fusion_slam/core/pipeline/sim_lidar.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/ros/bag_input.h"
 
@@ -68,6 +72,9 @@ class StreamSink : public dfs::core::sim::SimSink {
   void onRgbd(const dfs::core::sim::RgbdFrame& f) override {
     pipeline_.addRgbd(f.stamp + epoch_, f.image, f.depth);
   }
+  void onLidar(const dfs::core::sim::LidarScan& s) override {
+    pipeline_.addLidarSweep(dfs::core::sweepFromSim(s, epoch_));
+  }
   void onGroundTruth(const dfs::core::NavState& s) override {
     ground_truth.push_back({s.t + epoch_, s.pose});
   }
@@ -88,7 +95,7 @@ void usage() {
   std::cerr << "usage: offline_runner (--bag FILE | --scenario FILE.yaml) --out PREFIX [--estimator NAME]\n"
                "         [--source imu|odometry|imu_odometry] [--sensor ID] [--no-odom]\n"
                "         [--imu-topic T] [--odom-topic T] [--start S] [--duration S]\n"
-               "         [--visual stereo|rgbd]\n";
+               "         [--visual stereo|rgbd] [--lidar [--lidar-rings N]]\n";
 }
 }  // namespace
 
@@ -96,6 +103,7 @@ int main(int argc, char** argv) {
   std::string bag, out, scenario;
   dfs::core::EstimatorOptions est;
   dfs::BagInputOptions in;
+  int lidar_rings = 16;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has = i + 1 < argc;
@@ -115,6 +123,8 @@ int main(int argc, char** argv) {
     else if (a == "--start" && has) in.start = std::atof(argv[++i]);
     else if (a == "--duration" && has) in.duration = std::atof(argv[++i]);
     else if (a == "--visual" && has) in.visual = argv[++i];
+    else if (a == "--lidar") in.lidar = true;
+    else if (a == "--lidar-rings" && has) lidar_rings = std::atoi(argv[++i]);
     else {
       usage();
       return 2;
@@ -152,6 +162,15 @@ int main(int argc, char** argv) {
     pipeline.setVisualOdometry(std::move(vo));
     return true;
   };
+  sinks.lidar_setup = [&pipeline, lidar_rings](const dfs::core::Pose3& T_base_lidar) {
+    dfs::core::lidar::LidarOdometryOptions lo;
+    lo.preprocess.num_rings = lidar_rings;
+    const std::string why =
+        pipeline.setLidarOdometry(std::make_unique<dfs::core::lidar::LidarOdometry>(lo), T_base_lidar);
+    if (!why.empty()) std::cerr << "lidar front-end not configured: " << why << "\n";
+    return why.empty();
+  };
+  sinks.lidar = [&pipeline](const dfs::core::lidar::LidarSweep& s) { pipeline.addLidarSweep(s); };
   sinks.stereo = [&pipeline](double tl, double tr, const cv::Mat& l, const cv::Mat& r) {
     pipeline.addStereo(tl, tr, l, r);
   };
@@ -171,8 +190,17 @@ int main(int argc, char** argv) {
       if (!in.visual.empty()) {
         so.camera.mode = rgbd ? dfs::core::sim::CameraMode::Rgbd : dfs::core::sim::CameraMode::Stereo;
       }
-      so.lidar.enabled = false;   // no LiDAR front-end in the pipeline yet
+      so.lidar.enabled = so.lidar.enabled && in.lidar;  // cast only when a front-end runs on it
       dfs::core::sim::Simulator simulator(so);
+      if (so.lidar.enabled) {
+        const std::string why = pipeline.setLidarOdometry(
+            std::make_unique<dfs::core::lidar::LidarOdometry>(dfs::core::simLidarOptions(so.lidar)),
+            simulator.rig().T_base_lidar);
+        if (!why.empty()) {
+          std::cerr << "lidar front-end not configured: " << why << "\n";
+          return 1;
+        }
+      }
       if (so.camera.enabled) {
         std::string why;
         auto vo = dfs::core::makeSimVisualOdometry(simulator.rig(), rgbd, vo_options, &why,
@@ -220,6 +248,12 @@ int main(int argc, char** argv) {
     std::printf("visual           %ld frames, %ld valid measurements\n", pipeline.visualFrames(),
                 pipeline.visualValid());
     for (const auto& d : pipeline.visualDrops())
+      std::printf("  not valid      %s: %ld\n", d.first.c_str(), d.second);
+  }
+  if (pipeline.hasLidarOdometry()) {
+    std::printf("lidar            %ld sweeps, %ld valid measurements\n", pipeline.lidarSweeps(),
+                pipeline.lidarValid());
+    for (const auto& d : pipeline.lidarDrops())
       std::printf("  not valid      %s: %ld\n", d.first.c_str(), d.second);
   }
   std::printf("refused          %zu\n", pipeline.rejections().size());

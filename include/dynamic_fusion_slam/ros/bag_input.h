@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include "dynamic_fusion_slam/core/lidar/lidar_types.h"
 #include "dynamic_fusion_slam/core/types.h"
 #include "dynamic_fusion_slam/core/visual/visual_odometry.h"
 
@@ -35,6 +36,10 @@ struct BagInputOptions {
   std::string rgbd_image_topic = "/rgbd/image";
   std::string rgbd_depth_topic = "/rgbd/depth";
   std::string rgbd_info_topic = "/rgbd/camera_info";
+  /// LiDAR input: sweeps on lidar_topic go to the lidar sink after lidar_setup was called
+  /// once with T_base_lidar (from /tf_static, frame of the first cloud).
+  bool lidar = false;
+  std::string lidar_topic = "/points_raw";
   double start = 0.0;      ///< seconds skipped from the bag's start
   double duration = -1.0;  ///< seconds read (-1: all)
 };
@@ -45,6 +50,7 @@ struct BagInputStats {
   long odom = 0;
   long measurements = 0;
   long visual_frames = 0;  ///< stereo pairs / RGB-D frames handed to the sinks
+  long lidar_sweeps = 0;   ///< clouds converted and handed to the lidar sink
   std::map<std::string, long> dropped;
 };
 
@@ -77,6 +83,10 @@ struct BagInputSinks {
       stereo;
   /// An RGB-D frame: mono8 image and depth (32FC1 m or 16UC1 mm) [s].
   std::function<void(double t, const cv::Mat& image, const cv::Mat& depth)> rgbd;
+  /// Called once before the first sweep with T_base_lidar [m]; false disables the LiDAR input.
+  std::function<bool(const core::Pose3& T_base_lidar)> lidar_setup;
+  /// One sweep (LiDAR frame, stamp = sweep start), converted by conversions::sweepFromMsg.
+  std::function<void(const core::lidar::LidarSweep&)> lidar;
 };
 
 /// Plays @p bag_path into the sinks; throws std::runtime_error when the bag cannot be read.
