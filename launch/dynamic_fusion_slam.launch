@@ -31,6 +31,10 @@
     <arg name="dead_reckoning_source" value="$(arg dead_reckoning_source)"/>
   </include>
 
+  <include if="$(arg lidar)" file="$(dirname)/include/lidar.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+
   <include if="$(arg stereo)" file="$(dirname)/include/visual.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="mode" value="stereo"/>
