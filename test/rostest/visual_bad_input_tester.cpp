@@ -133,13 +133,16 @@ class VisualBadInput : public ::testing::Test {
   };
 
   /// Publishes `send` every 0.1 s until the diagnostics key appears (or 10 s pass).
-  bool until(const std::string& ns, const std::string& key, const std::function<void()>& send) {
+  /// (With @p contains: until the key's value contains that text.)
+  bool until(const std::string& ns, const std::string& key, const std::function<void()>& send,
+             const std::string& contains = "") {
     const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10.0);
     while (ros::ok() && ros::WallTime::now() < end) {
       send();
       ros::WallDuration(0.1).sleep();
       ros::spinOnce();
-      if (!diag_.value("/" + ns + "/visual", key).empty()) return true;
+      const std::string v = diag_.value(ns + "/visual:", key);
+      if (!v.empty() && v.find(contains) != std::string::npos) return true;
     }
     return false;
   }
@@ -174,12 +177,13 @@ class VisualBadInput : public ::testing::Test {
 TEST_F(VisualBadInput, EachKindIsDroppedWithItsKey) {
   Pubs& p = pubs_["exact"];
   // Images before any camera_info, then a zero camera_info.
-  EXPECT_TRUE(until("exact", "drop_camera_info", [&] { pair("exact", next(), last_t_, 0); }));
+  EXPECT_TRUE(until("exact", "drop_camera_info", [&] { pair("exact", next(), last_t_, 0); },
+                    "no camera_info"));
   p.left_info.publish(info("cam_left", false, true));
   p.right_info.publish(info("cam_right", true, true));
   ros::WallDuration(0.3).sleep();
-  const std::string before = diag_.value("/exact/visual", "drop_camera_info");
-  EXPECT_TRUE(until("exact", "drop_camera_info", [&] { pair("exact", next(), last_t_, 0); }));
+  EXPECT_TRUE(until("exact", "drop_camera_info", [&] { pair("exact", next(), last_t_, 0); },
+                    "all-zero K"));
   p.left_info.publish(info("cam_left", false));
   p.right_info.publish(info("cam_right", true));
   ros::WallDuration(0.3).sleep();
@@ -223,11 +227,11 @@ TEST_F(VisualBadInput, EachKindIsDroppedWithItsKey) {
 
   // Invalid parameters: the nodelet reports ERROR and subscribes to nothing.
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(5.0);
-  while (diag_.level("/badparam/visual") < 0 && ros::WallTime::now() < end) {
+  while (diag_.level("badparam/visual:") < 0 && ros::WallTime::now() < end) {
     ros::WallDuration(0.1).sleep();
     ros::spinOnce();
   }
-  EXPECT_EQ(diag_.level("/badparam/visual"), 2);
+  EXPECT_EQ(diag_.level("badparam/visual:"), 2);
   EXPECT_EQ(ros::topic::waitForMessage<dynamic_fusion_slam::SensorMeasurement>(
                 "/badparam/measurements", nh_, ros::Duration(0.5)),
             nullptr);

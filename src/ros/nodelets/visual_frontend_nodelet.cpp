@@ -240,8 +240,8 @@ bool VisualFrontendNodelet::ensureConfigured(const std::string& image_frame) {
     for (int i = 0; i < (stereo ? 2 : 1); ++i) {
       const std::string e = conversions::calibrationFromMsg(*info_[i], &c[i]);
       if (!e.empty()) {
+        // Kept (and reported with every frame) until a new camera_info replaces it.
         drop("camera_info", std::string(i == 0 ? "left" : "right") + " camera_info: " + e);
-        info_[i].reset();  // wait for the next one
         return false;
       }
     }
@@ -269,8 +269,6 @@ bool VisualFrontendNodelet::ensureConfigured(const std::string& image_frame) {
     }
     if (!ok) {
       drop("camera_info", "unusable camera model: " + why);
-      info_[0].reset();
-      info_[1].reset();
       return false;
     }
     camera_ready_ = true;
