@@ -77,35 +77,6 @@ bool extrinsic(const std::map<std::string, core::Pose3>& to_root, const std::str
 }
 }  // namespace
 
-std::unique_ptr<core::visual::VisualOdometry> makeVisualOdometry(
-    const VisualCameraSetup& setup, core::visual::VisualOdometryOptions options, std::string* why,
-    double min_depth_m, double max_depth_m) {
-  options.T_body_camera = setup.T_base_camera;
-  auto vo = std::make_unique<core::visual::VisualOdometry>(options);
-  std::string err = vo->optionsError();
-  bool ok = err.empty();
-  if (ok && setup.rgbd) {
-    core::visual::RgbdCamera cam;
-    ok = cam.configure(setup.left, min_depth_m, max_depth_m, &err) && vo->setRgbdCamera(cam, &err);
-  } else if (ok) {
-    core::visual::StereoRig rig;
-    if (setup.right.P[3] != 0.0) {
-      ok = rig.configure(setup.left, setup.right, &err);
-    } else if (setup.have_T_right_left) {
-      ok = rig.configureFromRaw(setup.left, setup.right, setup.T_right_left, &err);
-    } else {
-      ok = false;
-      err = "right camera_info has no baseline and no left->right transform is known";
-    }
-    ok = ok && vo->setStereoRig(rig, &err);
-  }
-  if (!ok) {
-    if (why) *why = err;
-    return nullptr;
-  }
-  return vo;
-}
-
 BagInputStats playBag(const std::string& bag_path, const BagInputOptions& o,
                       const BagInputSinks& sinks) {
   rosbag::Bag bag;

@@ -8,7 +8,7 @@
 
 #include "dynamic_fusion_slam/core/lidar/lidar_types.h"
 #include "dynamic_fusion_slam/core/types.h"
-#include "dynamic_fusion_slam/core/visual/visual_odometry.h"
+#include "dynamic_fusion_slam/ros/visual_conversions.h"
 
 #include <opencv2/core.hpp>
 
@@ -53,25 +53,6 @@ struct BagInputStats {
   long lidar_sweeps = 0;   ///< clouds converted and handed to the lidar sink
   std::map<std::string, long> dropped;
 };
-
-/// The camera as the bag describes it: calibrations from camera_info, extrinsics from /tf_static.
-struct VisualCameraSetup {
-  bool rgbd = false;
-  core::visual::CameraCalibration left;   ///< left (or RGB-D) camera
-  core::visual::CameraCalibration right;  ///< stereo only
-  core::Pose3 T_base_camera = core::Pose3::Identity();  ///< left camera -> base
-  bool have_T_right_left = false;         ///< both camera frames found on /tf_static
-  core::Pose3 T_right_left = core::Pose3::Identity();
-};
-
-/**
- * The front-end for a camera setup, the same way the nodelet builds it: a right P with a
- * baseline gives a rectified rig from camera_info, otherwise the rig comes from the raw
- * calibrations and T_right_left. nullptr with the reason in *why when unusable.
- */
-std::unique_ptr<core::visual::VisualOdometry> makeVisualOdometry(
-    const VisualCameraSetup& setup, core::visual::VisualOdometryOptions options, std::string* why,
-    double min_depth_m = 0.3, double max_depth_m = 10.0);
 
 struct BagInputSinks {
   std::function<void(const core::ImuSample&)> imu;

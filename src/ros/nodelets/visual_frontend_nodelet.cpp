@@ -95,9 +95,7 @@ class VisualFrontendNodelet : public nodelet::Nodelet {
   VisualNodeletOptions options_;
   core::visual::VisualOdometryOptions vo_options_;
   std::unique_ptr<core::visual::VisualOdometry> vo_;
-  core::visual::StereoRig rig_;
-  core::visual::RgbdCamera rgbd_;
-  core::Pose3 T_base_camera_ = core::Pose3::Identity();
+  VisualCameraSetup setup_;  ///< camera_info + TF, kept for rebuilds after a reconfigure
   bool camera_ready_ = false;
   bool rebuild_ = false;
   std::mutex mutex_;  // reconfigure vs data callbacks (normally the same single thread)
@@ -248,41 +246,33 @@ bool VisualFrontendNodelet::ensureConfigured(const std::string& image_frame) {
     const std::string frame = !options_.camera_frame.empty() ? options_.camera_frame
                               : !image_frame.empty()         ? image_frame
                                                              : info_[0]->header.frame_id;
+    VisualCameraSetup setup;
+    setup.rgbd = !stereo;
+    setup.left = c[0];
+    setup.right = c[1];
     std::string why;
-    if (!lookup(options_.base_frame, frame, &T_base_camera_, &why)) {
+    if (!lookup(options_.base_frame, frame, &setup.T_base_camera, &why)) {
       drop("tf", why);
       return false;
     }
-    bool ok = false;
     if (stereo && info_[1]->P[3] == 0.0) {
       // No baseline in the right P: raw calibrations, the rig from TF.
-      core::Pose3 T_right_left;
-      if (!lookup(info_[1]->header.frame_id, frame, &T_right_left, &why)) {
+      if (!lookup(info_[1]->header.frame_id, frame, &setup.T_right_left, &why)) {
         drop("tf", "right P has no baseline and " + why);
         return false;
       }
-      ok = rig_.configureFromRaw(c[0], c[1], T_right_left, &why);
-    } else if (stereo) {
-      ok = rig_.configure(c[0], c[1], &why);
-    } else {
-      ok = rgbd_.configure(c[0], options_.min_depth, options_.max_depth, &why);
+      setup.have_T_right_left = true;
     }
-    if (!ok) {
-      drop("camera_info", "unusable camera model: " + why);
-      return false;
-    }
+    setup_ = setup;
     camera_ready_ = true;
     NODELET_INFO("visual: camera model from camera_info (%dx%d), camera frame %s",
                  c[0].width, c[0].height, frame.c_str());
   }
-  vo_options_.T_body_camera = T_base_camera_;
-  vo_ = std::make_unique<core::visual::VisualOdometry>(vo_options_);
   std::string why;
-  const bool ok = stereo ? vo_->setStereoRig(rig_, &why) : vo_->setRgbdCamera(rgbd_, &why);
+  vo_ = makeVisualOdometry(setup_, vo_options_, &why, options_.min_depth, options_.max_depth);
   rebuild_ = false;
-  if (!ok) {
-    drop("camera_info", "front-end refused the camera model: " + why);
-    vo_.reset();
+  if (!vo_) {
+    drop("camera_info", "unusable camera model: " + why);
     camera_ready_ = false;
     return false;
   }
