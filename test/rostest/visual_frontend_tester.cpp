@@ -6,6 +6,7 @@
 #include <dynamic_fusion_slam/SensorMeasurement.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <sensor_msgs/Image.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Core>
@@ -29,7 +30,15 @@ struct Listener {
       for (const auto& kv : s.values) visual[kv.key] = kv.value;
     }
   }
+  void debug(const sensor_msgs::Image::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++debug_images;
+    debug_encoding = m->encoding;
+    debug_width = static_cast<int>(m->width);
+  }
   std::mutex mutex;
+  int debug_images = 0, debug_width = 0;
+  std::string debug_encoding;
   std::vector<dynamic_fusion_slam::SensorMeasurement::ConstPtr> msgs;
   std::map<std::string, std::string> visual;
 };
@@ -47,6 +56,7 @@ TEST(VisualFrontend, MeasurementsAtCameraRateWithCovarianceAndQuality) {
   Listener l;
   ros::Subscriber ms = nh.subscribe("/measurements", 500, &Listener::meas, &l);
   ros::Subscriber ds = nh.subscribe("/diagnostics", 100, &Listener::diag, &l);
+  ros::Subscriber is = nh.subscribe("/visual/debug_image", 5, &Listener::debug, &l);
 
   // Until the bag is over (bag time), with a wall-clock cap.
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(100.0);
@@ -108,6 +118,10 @@ TEST(VisualFrontend, MeasurementsAtCameraRateWithCovarianceAndQuality) {
     EXPECT_TRUE(l.visual.count(k)) << "diagnostics key missing: " << k;
   }
   EXPECT_GT(std::stol(l.visual["valid"]), 0);
+  // The debug image is drawn because this test subscribes to it.
+  EXPECT_GT(l.debug_images, 10);
+  EXPECT_EQ(l.debug_encoding, "bgr8");
+  EXPECT_EQ(l.debug_width, 640);
 }
 
 }  // namespace
