@@ -69,7 +69,7 @@ void cleanLidarConfig(dynamic_fusion_slam::LidarConfig& c) {
       std::max(c.initial_correspondence_distance, c.max_correspondence_distance);
   c.initial_point_to_plane = std::max(c.initial_point_to_plane, c.max_point_to_plane);
   if (c.plane_threshold >= c.edge_threshold) c.plane_threshold = 0.5 * c.edge_threshold;
-  if (c.well_ratio <= c.degenerate_ratio) c.well_ratio = std::min(1.0, 10.0 * c.degenerate_ratio);
+  if (c.well_ratio <= c.degenerate_ratio) c.well_ratio = std::min(0.99, 10.0 * c.degenerate_ratio);
 }
 
 void applyLidarConfig(const dynamic_fusion_slam::LidarConfig& c,
