@@ -11,7 +11,7 @@
  *                           topics (camera model from camera_info + /tf_static) or on the
  *                           simulator's camera (rendering enabled); e.g. stereo-only odometry:
  *                           --visual stereo --source odometry --sensor stereo
- *   [--lidar [--lidar-rings N]]  runs the LiDAR front-end in the pipeline on the bag's
+ *   [--lidar [--lidar-rings N] [--lidar-no-deskew]]  runs the LiDAR front-end in the pipeline on the bag's
  *                           /points_raw (extrinsic from /tf_static) or on the simulator's
  *                           LiDAR; e.g. LiDAR-only odometry: --lidar --source odometry --sensor lidar
  *
@@ -95,7 +95,7 @@ void usage() {
   std::cerr << "usage: offline_runner (--bag FILE | --scenario FILE.yaml) --out PREFIX [--estimator NAME]\n"
                "         [--source imu|odometry|imu_odometry] [--sensor ID] [--no-odom]\n"
                "         [--imu-topic T] [--odom-topic T] [--start S] [--duration S]\n"
-               "         [--visual stereo|rgbd] [--lidar [--lidar-rings N]]\n";
+               "         [--visual stereo|rgbd] [--lidar [--lidar-rings N] [--lidar-no-deskew]]\n";
 }
 }  // namespace
 
@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   dfs::core::EstimatorOptions est;
   dfs::BagInputOptions in;
   int lidar_rings = 16;
+  bool lidar_deskew = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has = i + 1 < argc;
@@ -125,6 +126,7 @@ int main(int argc, char** argv) {
     else if (a == "--visual" && has) in.visual = argv[++i];
     else if (a == "--lidar") in.lidar = true;
     else if (a == "--lidar-rings" && has) lidar_rings = std::atoi(argv[++i]);
+    else if (a == "--lidar-no-deskew") lidar_deskew = false;
     else {
       usage();
       return 2;
@@ -162,9 +164,10 @@ int main(int argc, char** argv) {
     pipeline.setVisualOdometry(std::move(vo));
     return true;
   };
-  sinks.lidar_setup = [&pipeline, lidar_rings](const dfs::core::Pose3& T_base_lidar) {
+  sinks.lidar_setup = [&pipeline, lidar_rings, lidar_deskew](const dfs::core::Pose3& T_base_lidar) {
     dfs::core::lidar::LidarOdometryOptions lo;
     lo.preprocess.num_rings = lidar_rings;
+    lo.deskew = lidar_deskew;
     const std::string why =
         pipeline.setLidarOdometry(std::make_unique<dfs::core::lidar::LidarOdometry>(lo), T_base_lidar);
     if (!why.empty()) std::cerr << "lidar front-end not configured: " << why << "\n";
@@ -193,9 +196,10 @@ int main(int argc, char** argv) {
       so.lidar.enabled = so.lidar.enabled && in.lidar;  // cast only when a front-end runs on it
       dfs::core::sim::Simulator simulator(so);
       if (so.lidar.enabled) {
+        dfs::core::lidar::LidarOdometryOptions lo = dfs::core::simLidarOptions(so.lidar);
+        lo.deskew = lidar_deskew;
         const std::string why = pipeline.setLidarOdometry(
-            std::make_unique<dfs::core::lidar::LidarOdometry>(dfs::core::simLidarOptions(so.lidar)),
-            simulator.rig().T_base_lidar);
+            std::make_unique<dfs::core::lidar::LidarOdometry>(lo), simulator.rig().T_base_lidar);
         if (!why.empty()) {
           std::cerr << "lidar front-end not configured: " << why << "\n";
           return 1;
