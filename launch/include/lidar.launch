@@ -3,7 +3,7 @@
      outputs: measurements (to the fusion, body frame), lidar/registered_scan and
      lidar/local_map (lazy, in odom_frame). Tunables: cfg/Lidar.cfg (dynamic_reconfigure). -->
 <launch>
-  <arg name="manager"/>
+  <arg name="manager" default="dfs_manager"/>
   <arg name="base_frame" default="base_link"/>
   <arg name="lidar_frame" default=""/>             <!-- "": the cloud's frame_id -->
   <arg name="odom_frame" default="lidar_odom"/>
