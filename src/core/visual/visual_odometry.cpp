@@ -103,6 +103,45 @@ VisualOdometryResult VisualOdometry::reject(VisualOdometryResult r, const std::s
   return r;
 }
 
+VisualOdometryResult VisualOdometry::startResult(double t, SensorKind kind) const {
+  VisualOdometryResult res;
+  res.measurement.sensor_id = options_.sensor_id;
+  res.measurement.kind = kind;
+  res.measurement.valid = false;  // until a well-conditioned motion is found
+  res.measurement.t_start = has_frame_ ? last_t_ : t;
+  res.measurement.t_end = t;
+  return res;
+}
+
+std::string VisualOdometry::admissionError(double t, Mode mode, const cv::Mat& image,
+                                           const cv::Mat& second,
+                                           const char* size_mismatch) const {
+  if (!options_error_.empty()) return "invalid options: " + options_error_;
+  if (mode_ != mode) {
+    return mode == Mode::Stereo ? "no stereo camera model configured"
+                                : "no RGB-D camera model configured";
+  }
+  if (!std::isfinite(t)) return "stamp is not finite";
+  if (has_frame_ && !(t > last_t_)) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "stamp " << t << " not after the last accepted " << last_t_
+       << " (duplicate or out of order)";
+    return os.str();
+  }
+  if (image.empty() || second.empty()) return "empty image";
+  if (image.size() != second.size()) return size_mismatch;
+  const CameraCalibration& c =
+      mode == Mode::Stereo ? rig_.left().calibration() : rgbd_.camera().calibration();
+  if (image.cols != c.width || image.rows != c.height) {
+    std::ostringstream os;
+    os << "image size " << image.cols << "x" << image.rows << " does not match the calibration "
+       << c.width << "x" << c.height;
+    return os.str();
+  }
+  return "";
+}
+
 bool VisualOdometry::toMono(const cv::Mat& in, cv::Mat* out, std::string* why) const {
   if (in.type() == CV_8UC1) {
     *out = in;
@@ -124,31 +163,10 @@ bool VisualOdometry::toMono(const cv::Mat& in, cv::Mat* out, std::string* why) c
 VisualOdometryResult VisualOdometry::processStereo(double t, const cv::Mat& left,
                                                    const cv::Mat& right) {
   const Clock::time_point t0 = Clock::now();
-  VisualOdometryResult res;
-  res.measurement.sensor_id = options_.sensor_id;
-  res.measurement.kind = SensorKind::Stereo;
-  res.measurement.valid = false;  // until a well-conditioned motion is found
-  res.measurement.t_start = has_frame_ ? last_t_ : t;
-  res.measurement.t_end = t;
-  if (!options_error_.empty()) return reject(res, "invalid options: " + options_error_);
-  if (mode_ != Mode::Stereo) return reject(res, "no stereo camera model configured");
-  if (!std::isfinite(t)) return reject(res, "stamp is not finite");
-  if (has_frame_ && !(t > last_t_)) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "stamp " << t << " not after the last accepted " << last_t_
-       << " (duplicate or out of order)";
-    return reject(res, os.str());
-  }
-  if (left.empty() || right.empty()) return reject(res, "empty image");
-  if (left.size() != right.size()) return reject(res, "left and right image sizes differ");
-  const CameraCalibration& c = rig_.left().calibration();
-  if (left.cols != c.width || left.rows != c.height) {
-    std::ostringstream os;
-    os << "image size " << left.cols << "x" << left.rows << " does not match the calibration "
-       << c.width << "x" << c.height;
-    return reject(res, os.str());
-  }
+  VisualOdometryResult res = startResult(t, SensorKind::Stereo);
+  const std::string refused =
+      admissionError(t, Mode::Stereo, left, right, "left and right image sizes differ");
+  if (!refused.empty()) return reject(res, refused);
   cv::Mat l, r;
   std::string why;
   if (!toMono(left, &l, &why)) return reject(res, "left: " + why);
@@ -164,12 +182,7 @@ VisualOdometryResult VisualOdometry::processStereo(double t, const cv::Mat& left
 VisualOdometryResult VisualOdometry::processStereo(double t_left, double t_right,
                                                    const cv::Mat& left, const cv::Mat& right) {
   if (!(std::abs(t_left - t_right) <= options_.max_stereo_offset_s)) {
-    VisualOdometryResult res;
-    res.measurement.sensor_id = options_.sensor_id;
-    res.measurement.kind = SensorKind::Stereo;
-    res.measurement.valid = false;
-    res.measurement.t_start = has_frame_ ? last_t_ : t_left;
-    res.measurement.t_end = t_left;
+    VisualOdometryResult res = startResult(t_left, SensorKind::Stereo);
     std::ostringstream os;
     os << "unsynchronised stereo pair (|t_left - t_right| = " << std::abs(t_left - t_right)
        << " s > " << options_.max_stereo_offset_s << " s)";
@@ -181,31 +194,10 @@ VisualOdometryResult VisualOdometry::processStereo(double t_left, double t_right
 VisualOdometryResult VisualOdometry::processRgbd(double t, const cv::Mat& image,
                                                  const cv::Mat& depth) {
   const Clock::time_point t0 = Clock::now();
-  VisualOdometryResult res;
-  res.measurement.sensor_id = options_.sensor_id;
-  res.measurement.kind = SensorKind::Rgbd;
-  res.measurement.valid = false;  // until a well-conditioned motion is found
-  res.measurement.t_start = has_frame_ ? last_t_ : t;
-  res.measurement.t_end = t;
-  if (!options_error_.empty()) return reject(res, "invalid options: " + options_error_);
-  if (mode_ != Mode::Rgbd) return reject(res, "no RGB-D camera model configured");
-  if (!std::isfinite(t)) return reject(res, "stamp is not finite");
-  if (has_frame_ && !(t > last_t_)) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "stamp " << t << " not after the last accepted " << last_t_
-       << " (duplicate or out of order)";
-    return reject(res, os.str());
-  }
-  if (image.empty() || depth.empty()) return reject(res, "empty image");
-  if (image.size() != depth.size()) return reject(res, "image and depth sizes differ");
-  const CameraCalibration& c = rgbd_.camera().calibration();
-  if (image.cols != c.width || image.rows != c.height) {
-    std::ostringstream os;
-    os << "image size " << image.cols << "x" << image.rows << " does not match the calibration "
-       << c.width << "x" << c.height;
-    return reject(res, os.str());
-  }
+  VisualOdometryResult res = startResult(t, SensorKind::Rgbd);
+  const std::string refused =
+      admissionError(t, Mode::Rgbd, image, depth, "image and depth sizes differ");
+  if (!refused.empty()) return reject(res, refused);
   cv::Mat mono, depth_m;
   std::string why;
   if (!toMono(image, &mono, &why)) return reject(res, "image: " + why);

@@ -136,6 +136,12 @@ class VisualOdometry {
   enum class Mode { None, Stereo, Rgbd };
 
   VisualOdometryResult reject(VisualOdometryResult r, const std::string& why);
+  /// An empty (not yet valid) result for a frame at @p t.
+  VisualOdometryResult startResult(double t, SensorKind kind) const;
+  /// The checks both input paths share (options, camera model, stamp, sizes against each other
+  /// and the calibration): empty when the frame may be processed, else why it is refused.
+  std::string admissionError(double t, Mode mode, const cv::Mat& image, const cv::Mat& second,
+                             const char* size_mismatch) const;
   bool toMono(const cv::Mat& in, cv::Mat* out, std::string* why) const;
   VisualOdometryResult processFrame(double t, const cv::Mat& mono, const cv::Mat& second,
                                     VisualOdometryResult res);
