@@ -38,7 +38,6 @@ LidarScan LidarSimulator::scan(const World& world, const std::function<Pose3(dou
   std::normal_distribution<double> N(0.0, 1.0);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const Pose3 T_w_l0 = pose_at(t_start) * T_base_lidar_;
-  const Pose3 T_l0_w = T_w_l0.inverse();
   const bool fog = effects.fog_visibility > 0.0;
   const double max_range = fog ? std::min(options_.max_range, effects.fog_visibility) : options_.max_range;
   const double col_dt = 1.0 / (options_.rate * cols);
@@ -51,8 +50,8 @@ LidarScan LidarSimulator::scan(const World& world, const std::function<Pose3(dou
       T_w_l = T_w_l_next;
       T_w_l_next = pose_at(t_start + tc + col_dt) * T_base_lidar_;
     }
-    if (!T_w_l.matrix().allFinite() || !T_w_l_next.matrix().allFinite() || !T_l0_w.matrix().allFinite())
-      continue;  // a bad pose costs its column, never the sweep
+    // A bad pose costs its column, never the sweep.
+    if (!T_w_l.matrix().allFinite() || !T_w_l_next.matrix().allFinite()) continue;
     const Eigen::Quaterniond q0(T_w_l.linear()), q1(T_w_l_next.linear());
     const double az = columnAzimuth(j);
     const double ca = std::cos(az), sa = std::sin(az);
@@ -87,8 +86,9 @@ LidarScan LidarSimulator::scan(const World& world, const std::function<Pose3(dou
       }
       if (!(range >= options_.min_range && range <= max_range)) continue;
       intensity += options_.intensity_noise * N(rng_);
-      const Vec3 p_w = ray.o + range * ray.d;
-      const Vec3 p = T_l0_w * p_w;
+      // Like a raw driver: the return in the sensor frame at its own firing time (the frame
+      // the ray was cast from), so the sweep carries the motion distortion deskew removes.
+      const Vec3 p = range * d_l;
       LidarPoint lp;
       lp.x = static_cast<float>(p.x());
       lp.y = static_cast<float>(p.y());

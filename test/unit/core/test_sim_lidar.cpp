@@ -1,11 +1,18 @@
 // LiDAR ray caster against analytic ranges in a box room, ring geometry, per-point times,
-// motion distortion, fog, intensity, and bad poses.
+// motion distortion (each return in the sensor frame at its firing time; deskew with the true
+// motion restores the walls), fog, intensity, and bad poses.
 #include "dynamic_fusion_slam/core/sim/lidar_simulator.h"
+
+#include "dynamic_fusion_slam/core/lidar/deskew.h"
+#include "dynamic_fusion_slam/core/lidar/preprocessing.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
+#include <vector>
 
 using namespace dynamic_fusion_slam::core;
 using namespace dynamic_fusion_slam::core::sim;
@@ -107,42 +114,166 @@ TEST(SimLidar, RayCastMatchesAnalyticToMicrometres) {
   }
 }
 
-TEST(SimLidar, MotionDistortionMatchesPerColumnPoses) {
+/// Moving while turning: world translation linear in time, yaw at a constant rate, so the
+/// motion over a sweep is a constant twist (exactly what SweepMotion::constantVelocity models).
+struct Motion {
+  Vec3 p0{-1.0, 0.5, 1.0};
+  Vec3 v{1.5, 0.5, 0.0};  ///< [m/s] in the world
+  double yaw_rate = 0.8;  ///< [rad/s]
+  double t0 = 1.0;
+  Pose3 operator()(double t) const {
+    Pose3 T = at(p0 + (t - t0) * v);
+    T.linear() = Eigen::AngleAxisd(yaw_rate * (t - t0), Vec3::UnitZ()).toRotationMatrix();
+    return T;
+  }
+};
+
+/// Distance of a world point to the nearest face of the room (inside or outside it).
+double surfaceDistance(const Vec3& q) {
+  const Vec3 lo(-kX, -kY, 0), hi(kX, kY, kZ);
+  const Vec3 out = (lo - q).cwiseMax(q - hi).cwiseMax(0.0);
+  if (out.norm() > 0.0) return out.norm();
+  return std::min((q - lo).minCoeff(), (hi - q).minCoeff());
+}
+
+lidar::LidarSweep toSweep(const LidarScan& s) {
+  lidar::LidarSweep sw;
+  sw.stamp = s.stamp;
+  sw.has_ring = sw.has_time = true;
+  for (const LidarPoint& p : s.points) {
+    lidar::LidarPoint q;
+    q.x = p.x;
+    q.y = p.y;
+    q.z = p.z;
+    q.intensity = p.intensity;
+    q.ring = p.ring;
+    q.time = p.time;
+    sw.points.push_back(q);
+  }
+  return sw;
+}
+
+/// RMS and max surface distance of an organised scan whose points are in the frame T_w.
+void surfaceError(const lidar::OrganizedScan& scan, const Pose3& T_w, double* rms, double* max) {
+  double sq = 0.0;
+  std::size_t n = 0;
+  *max = 0.0;
+  for (const auto& ring : scan.rings) {
+    for (const lidar::ScanPoint& p : ring) {
+      const double e = surfaceDistance(T_w * Vec3(p.x, p.y, p.z));
+      sq += e * e;
+      *max = std::max(*max, e);
+      ++n;
+    }
+  }
+  *rms = n > 0 ? std::sqrt(sq / n) : 0.0;
+}
+
+TEST(SimLidar, EachReturnIsInTheSensorFrameAtItsFiringTime) {
+  World w;
+  buildRoom(w);
+  const LidarOptions o = noiseless();  // default ring_firing_interval: rings fire apart
+  const Motion motion;
+  const Pose3 T_base_lidar = at(Vec3(0.1, 0.0, 0.3));
+  LidarSimulator lidar(o, T_base_lidar, 1);
+  const LidarScan m = lidar.scan(w, motion, motion.t0);
+  ASSERT_EQ(m.points.size(), static_cast<std::size_t>(o.columns * o.rings));
+  for (std::size_t k = 0; k < m.points.size(); k += 7) {
+    const LidarPoint& p = m.points[k];
+    // The physical check: cast from the pose at the point's own time, seen from that pose.
+    const Pose3 T_w_l = motion(motion.t0 + p.time) * T_base_lidar;
+    const Vec3 v(p.x, p.y, p.z);
+    ASSERT_NEAR(v.norm(), analyticRange(T_w_l.translation(), T_w_l.linear() * v.normalized()), 2e-5);
+    EXPECT_LT(surfaceDistance(T_w_l * v), 2e-5);
+  }
+  // Each ray keeps its nominal direction in the sensor frame, moving or not.
+  const LidarOptions& oo = lidar.options();
+  for (std::size_t k = 0; k < m.points.size(); k += 97) {
+    const LidarPoint& p = m.points[k];
+    const Vec3 v(p.x, p.y, p.z);
+    EXPECT_NEAR(std::atan2(v.z(), v.head<2>().norm()), lidar.ringElevation(p.ring), 1e-5);
+    double az = std::atan2(v.y(), v.x());
+    if (az < -1e-9) az += 2 * M_PI;
+    EXPECT_NEAR(az, lidar.columnAzimuth(static_cast<int>(k) / oo.rings), 1e-5);
+  }
+
+  // Without distortion the moving sensor gives the static cast from the start pose.
+  LidarOptions nd = o;
+  nd.motion_distortion = false;
+  LidarSimulator nodist(nd, T_base_lidar, 1);
+  LidarSimulator still(nd, T_base_lidar, 1);
+  const LidarScan n = nodist.scan(w, motion, motion.t0);
+  const LidarScan s = still.scan(w, [&](double) { return motion(motion.t0); }, motion.t0);
+  ASSERT_EQ(n.points.size(), s.points.size());
+  for (std::size_t k = 0; k < n.points.size(); k += 97) EXPECT_FLOAT_EQ(n.points[k].x, s.points[k].x);
+}
+
+TEST(SimLidar, DeskewWithTheTrueMotionRestoresTheSurfaces) {
   World w;
   buildRoom(w);
   LidarOptions o = noiseless();
-  o.ring_firing_interval = 0.0;
-  const Vec3 v(1.5, 0.5, 0.0);  // [m/s]
-  const double t0 = 1.0;
-  auto moving = [&](double t) { return at(Vec3(-1, 0, 1) + (t - t0) * v); };
+  const Motion motion;
   LidarSimulator lidar(o, Pose3::Identity(), 1);
-  const LidarScan m = lidar.scan(w, moving, t0);
-  LidarSimulator lidar_static(o, Pose3::Identity(), 1);
-  const LidarScan s = lidar_static.scan(w, [&](double) { return moving(t0); }, t0);
-  ASSERT_EQ(m.points.size(), s.points.size());
-  double max_diff = 0.0;
-  for (std::size_t k = 0; k < m.points.size(); ++k) {
-    const LidarPoint& p = m.points[k];
-    // Expressed in the sweep-start frame: origin moved by v * time, ray direction unchanged.
-    const Vec3 o_k = v * p.time;
-    const Vec3 q = Vec3(p.x, p.y, p.z) - o_k;
-    const Vec3 world_origin = Vec3(-1, 0, 1) + o_k;
-    EXPECT_NEAR(q.norm(), analyticRange(world_origin, q.normalized()), 2e-5);
-    const Vec3 ps(s.points[k].x, s.points[k].y, s.points[k].z);
-    max_diff = std::max(max_diff, (Vec3(p.x, p.y, p.z) - ps).norm());
-  }
-  // Early columns agree with the static cast, late ones differ by up to ~|v| * 0.1 s.
-  EXPECT_LT((Vec3(m.points[0].x, m.points[0].y, m.points[0].z) -
-             Vec3(s.points[0].x, s.points[0].y, s.points[0].z)).norm(), 1e-5);
-  EXPECT_GT(max_diff, 0.05);
-  EXPECT_LT(max_diff, v.norm() * 0.1 * 3.0);
+  const LidarScan m = lidar.scan(w, motion, motion.t0);
+  lidar::PreprocessOptions pre;
+  pre.clockwise = false;  // the simulator turns counter-clockwise
+  lidar::OrganizedScan raw;
+  lidar::PreprocessStats st;
+  std::string why;
+  ASSERT_TRUE(lidar::organizeSweep(toSweep(m), pre, &raw, &st, &why)) << why;
+  ASSERT_FALSE(st.time_recovered);
+  const double T = raw.duration;
+  EXPECT_NEAR(T, 0.1 * (o.columns - 1) / o.columns + (o.rings - 1) * o.ring_firing_interval, 1e-6);
+  const Pose3 T_w_start = motion(motion.t0), T_w_end = motion(motion.t0 + T);
 
-  // Without distortion the moving sensor gives the static cast.
-  o.motion_distortion = false;
-  LidarSimulator nodist(o, Pose3::Identity(), 1);
-  const LidarScan n = nodist.scan(w, moving, t0);
-  ASSERT_EQ(n.points.size(), s.points.size());
-  for (std::size_t k = 0; k < n.points.size(); k += 97) EXPECT_FLOAT_EQ(n.points[k].x, s.points[k].x);
+  // Not deskewed (read as if measured at the end): off by up to |v| T + yaw_rate T r_max.
+  double rms_raw, max_raw;
+  surfaceError(raw, T_w_end, &rms_raw, &max_raw);
+  std::printf("raw sweep: surface error rms %.4f m, max %.4f m\n", rms_raw, max_raw);
+  const double travel = motion.v.norm() * T;  // 0.158 m
+  EXPECT_GT(max_raw, 0.5 * travel);
+  EXPECT_LT(max_raw, travel + motion.yaw_rate * T * std::hypot(2 * kX, 2 * kY));
+  EXPECT_GT(rms_raw, 0.1 * travel);
+
+  // Deskewed with the true motion over the sweep: back on the walls to float precision.
+  lidar::OrganizedScan fixed = raw;
+  lidar::deskewToEnd(&fixed, lidar::SweepMotion::constantVelocity(T_w_start.inverse() * T_w_end, T));
+  double rms, max;
+  surfaceError(fixed, T_w_end, &rms, &max);
+  std::printf("deskewed (true motion): rms %.2e m, max %.2e m\n", rms, max);
+  EXPECT_LT(max, 2e-4);
+
+  // Same with the gyro: constant yaw rate samples, translation from the true motion.
+  std::vector<ImuSample> imu;
+  for (int k = 0; k <= 30; ++k) {
+    ImuSample s;
+    s.t = motion.t0 - 0.01 + 0.005 * k;
+    s.gyro = Vec3(0, 0, motion.yaw_rate);
+    s.accel = Vec3(0, 0, 9.81);
+    imu.push_back(s);
+  }
+  lidar::SweepMotion gyro;
+  ASSERT_TRUE(lidar::SweepMotion::fromImu(imu, motion.t0, T, Mat3::Identity(),
+                                          (T_w_start.inverse() * T_w_end).translation(), &gyro));
+  lidar::OrganizedScan by_imu = raw;
+  lidar::deskewToEnd(&by_imu, gyro);
+  surfaceError(by_imu, T_w_end, &rms, &max);
+  std::printf("deskewed (gyro): rms %.2e m, max %.2e m\n", rms, max);
+  EXPECT_LT(max, 1e-3);
+
+  // With range noise the deskewed sweep is on the walls to within the noise; the raw one is not.
+  o.range_noise = 0.02;
+  LidarSimulator noisy(o, Pose3::Identity(), 4);
+  lidar::OrganizedScan nraw;
+  ASSERT_TRUE(lidar::organizeSweep(toSweep(noisy.scan(w, motion, motion.t0)), pre, &nraw, &st, &why));
+  lidar::OrganizedScan nfixed = nraw;
+  lidar::deskewToEnd(&nfixed, lidar::SweepMotion::constantVelocity(T_w_start.inverse() * T_w_end, T));
+  surfaceError(nfixed, T_w_end, &rms, &max);
+  surfaceError(nraw, T_w_end, &rms_raw, &max_raw);
+  std::printf("range noise 0.02 m: deskewed rms %.4f m, raw rms %.4f m\n", rms, rms_raw);
+  EXPECT_LT(rms, o.range_noise * 1.05);  // distance to the wall <= range error (incidence)
+  EXPECT_GT(rms, o.range_noise * 0.5);
+  EXPECT_GT(rms_raw, 2.0 * rms);
 }
 
 TEST(SimLidar, FogCutsRangesAndAddsNearReturns) {

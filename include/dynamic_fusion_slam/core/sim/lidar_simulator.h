@@ -5,8 +5,11 @@
  * Ring i has elevation min + i * (max - min) / (rings - 1); column j has azimuth
  * 2*pi*j/columns (counter-clockwise from the LiDAR x axis) and fires at
  * t_start + j / (rate * columns); ring i of a column fires ring_firing_interval * i later.
- * With motion_distortion each return is cast from the sensor pose at its own firing time and
- * expressed in the sensor frame at t_start (no deskew). Intensity = 255 * reflectivity *
+ * With motion_distortion each return is cast from the sensor pose at its own firing time and,
+ * like a raw driver, expressed in the sensor frame at that same firing time (no deskew: a
+ * moving sensor's sweep is distorted by up to speed * sweep time, and deskew with the true
+ * motion restores the geometry). Without it every ray is cast from the pose at t_start.
+ * Intensity = 255 * reflectivity *
  * (0.25 + 0.75 |cos(incidence)|) + noise, clamped to [0, 255].
  */
 #pragma once

@@ -56,7 +56,7 @@ struct SensorRig {
   }
 };
 
-/// One LiDAR return, in the LiDAR frame at the sweep start (no deskew, like a raw driver).
+/// One LiDAR return, in the LiDAR frame at its own firing time `time` (no deskew, like a raw driver).
 struct LidarPoint {
   float x = 0.f, y = 0.f, z = 0.f;  ///< [m]
   float intensity = 0.f;            ///< [0, 255]
