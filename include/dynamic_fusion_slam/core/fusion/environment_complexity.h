@@ -85,6 +85,8 @@ class EnvironmentComplexity {
   int frames() const { return static_cast<int>(frames_.size()); }
   void reset() { frames_.clear(); }
   const ComplexityOptions& options() const { return options_; }
+  /// New options; the frames kept are re-evaluated with them (the window trims on add()).
+  void setOptions(const ComplexityOptions& o) { options_ = o; }
 
  private:
   struct Frame {

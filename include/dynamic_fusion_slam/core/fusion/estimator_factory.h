@@ -7,6 +7,7 @@
 
 #include "dynamic_fusion_slam/core/fusion/dead_reckoning.h"
 #include "dynamic_fusion_slam/core/fusion/estimator.h"
+#include "dynamic_fusion_slam/core/fusion/sliding_window_estimator.h"
 
 #include <memory>
 #include <string>
@@ -17,8 +18,11 @@ namespace core {
 
 /// Options of every estimator the factory can build.
 struct EstimatorOptions {
+  /// "dead_reckoning" or "sliding_window" (static fusion is sliding_window with
+  /// sliding_window.adaptive = staticFusion()).
   std::string name = "dead_reckoning";
   DeadReckoningOptions dead_reckoning;
+  SlidingWindowOptions sliding_window;
   /// Empty when valid (known name, valid sub-options), else what is wrong.
   std::string validate() const;
 };

@@ -129,6 +129,7 @@ class ModeTracker {
   /// True after the update that left Conservative (until the next update).
   bool reanchor() const { return reanchor_; }
   void reset() { mode_ = FusionMode::Normal; reanchor_ = false; exit_count_ = 0; }
+  void setOptions(const FaultModeOptions& o) { options_ = o; }
 
  private:
   FaultModeOptions options_;

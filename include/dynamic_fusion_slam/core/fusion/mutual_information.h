@@ -81,6 +81,8 @@ class MutualInformation {
 
   void reset() { steps_.clear(); dim_ = -1; }
   const MutualInformationOptions& options() const { return options_; }
+  /// New options; the steps kept are trimmed to the new window at the next addStep().
+  void setOptions(const MutualInformationOptions& o) { options_ = o; }
 
  private:
   MutualInformationOptions options_;

@@ -97,6 +97,8 @@ class SensorHealth {
   double lastStamp() const { return last_stamp_; }
   void reset();
   const HealthOptions& options() const { return options_; }
+  /// New options; the window is kept and re-evaluated at the next update.
+  void setOptions(const HealthOptions& o) { options_ = o; }
 
  private:
   struct Entry {

@@ -1,0 +1,147 @@
+/**
+ * @file sliding_window_graph.h
+ * @brief The factor graph of the sliding-window estimator and its Ceres solve, without any of
+ * the adaptive decisions (those are SensorAssessment's, applied by SlidingWindowEstimator):
+ * keyframe nodes (graph_node.h), the IMU buffer and the preintegration edges between
+ * consecutive nodes, measurement factors, conservative-mode priors, the marginalisation prior,
+ * the solve under a time budget and the marginal covariances of the nodes.
+ *
+ * Losses: every factor except the (linear, Gaussian) marginalisation prior gets the robust
+ * loss of Eq. 4 with lambda / sqrt(dim), dim the residual block's dimension: xi is then the
+ * block's RMS whitened residual per component, so IMU (15) and pose (6) blocks are treated
+ * alike at equal consistency. Measurement factors are scaled by their sensor's weight (Eq. 2).
+ */
+#pragma once
+
+#include "dynamic_fusion_slam/core/fusion/graph_factors.h"
+#include "dynamic_fusion_slam/core/fusion/graph_node.h"
+#include "dynamic_fusion_slam/core/fusion/marginalization.h"
+#include "dynamic_fusion_slam/core/imu/imu_preintegration.h"
+#include "dynamic_fusion_slam/core/types.h"
+
+#include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
+
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dynamic_fusion_slam {
+namespace core {
+
+struct GraphOptions {
+  int window_size = 10;              ///< nodes kept
+  int max_iterations = 10;
+  double time_budget = 0.02;         ///< [s] per solve
+  bool robust_loss = true;
+  double lambda_robust = 0.5;
+  bool use_imu = true;
+  PreintegrationOptions imu;
+  MotionModelSigmas motion;
+  double merge_tolerance = 2e-3;     ///< [s]
+  double anchor_history = 60.0;      ///< [s]
+  double imu_keep = 2.0;             ///< [s] of IMU kept before the oldest node
+};
+
+struct GraphNode {
+  double t = 0.0;
+  NodeBlock x{};
+  bool has_cov = false;
+  Mat15 cov = Mat15::Identity();  ///< marginal covariance of the node (tangent), after a solve
+};
+
+struct SolveSummary {
+  bool ok = false;
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double ms = 0.0;
+};
+
+class SlidingWindowGraph {
+ public:
+  explicit SlidingWindowGraph(const GraphOptions& options);
+  ~SlidingWindowGraph();
+  void setOptions(const GraphOptions& options);
+  const GraphOptions& options() const { return options_; }
+
+  // --- IMU ---------------------------------------------------------------------------
+  /// One body-frame sample (increasing stamps; others are ignored).
+  void addImu(const ImuSample& s);
+  double imuUntil() const;
+  std::vector<ImuSample> imuSlice(double t0, double t1) const;
+  /// IMU samples newer than @p t.
+  std::vector<ImuSample> imuAfter(double t) const;
+  /// Covariance scale of the IMU edges built from now on (>= 1).
+  void setImuCovarianceScale(double s) { imu_cov_scale_ = s; }
+
+  // --- nodes -------------------------------------------------------------------------
+  bool empty() const { return nodes_.empty(); }
+  int size() const { return static_cast<int>(nodes_.size()); }
+  const GraphNode* newest() const;
+  const GraphNode* oldest() const;
+  /// The node within merge_tolerance of @p t, or nullptr.
+  const GraphNode* find(double t) const;
+  /// First node with the prior N(state, cov) (15x15 tangent covariance). Clears everything.
+  void initialise(const NavState& state, const Mat15& cov);
+  /// The node at @p t: an existing one within the tolerance, or a new one predicted from the
+  /// node before it. nullptr (reason in @p why) when t is before the oldest node.
+  const GraphNode* ensureNode(double t, std::string* why = nullptr);
+  /// State at @p t >= oldest predicted from the node at or before it (IMU or motion model).
+  NavState predict(double t) const;
+  /// The pose of the node (in the window or marginalised) at @p t, within the tolerance.
+  bool poseAt(double t, Pose3* pose) const;
+
+  // --- factors -----------------------------------------------------------------------
+  /// Relative factor between the nodes at ta and tb (both must exist), or anchored at the
+  /// marginalised pose at ta. False when a node is missing or the covariance is bad.
+  bool addRelative(const std::string& sensor_id, double ta, double tb, const Pose3& Z,
+                   const Mat6& cov);
+  /// Absolute pose factor T_map_body at tb.
+  bool addAbsolute(const std::string& sensor_id, double tb, const Pose3& Z, const Mat6& cov);
+  /// Conservative-mode priors between the nodes at ta < tb.
+  bool addVelocityDecay(double ta, double tb, const Mat3& unobserved_world, double retain,
+                        double sigma);
+  /// Bias-drift information scale of the IMU edge ending at node tb.
+  void setBiasHold(double tb, double scale);
+  /// Measurement factors per sensor in the window.
+  std::map<std::string, int> factorCounts() const;
+
+  // --- solve -------------------------------------------------------------------------
+  /// One solve; @p weights scale each sensor's measurement factors (missing: 1).
+  SolveSummary solve(const std::map<std::string, double>& weights);
+  /// Marginal covariances of every node (sets has_cov). False when H is singular.
+  bool computeCovariances(const std::map<std::string, double>& weights);
+  /// Marginalises the oldest nodes while the window is larger than window_size.
+  void marginaliseExcess(const std::map<std::string, double>& weights);
+  int marginalisationFailures() const { return marginalisation_failures_; }
+  /// Copy of the window's nodes (oldest first).
+  std::vector<GraphNode> nodes() const;
+
+ private:
+  struct Edge;
+  struct Factor;
+  struct Problem;
+  GraphNode* findMutable(double t);
+  void refreshEdges();
+  std::unique_ptr<Problem> build(const std::map<std::string, double>& weights);
+  std::unique_ptr<ceres::LossFunction> lossFor(int dim, double weight) const;
+
+  GraphOptions options_;
+  NavStateManifold manifold_;
+  std::map<double, GraphNode> nodes_;
+  std::map<double, std::unique_ptr<Edge>> edges_;  ///< by start node time
+  std::vector<std::unique_ptr<Factor>> factors_;
+  std::unique_ptr<MarginalizationPrior> prior_;
+  std::vector<double> prior_times_;
+  std::map<double, Pose3> history_;  ///< marginalised poses
+  std::deque<ImuSample> imu_;
+  std::map<double, double> pending_bias_hold_;  ///< bias-hold scale by edge end time
+  double imu_cov_scale_ = 1.0;
+  int marginalisation_failures_ = 0;
+};
+
+}  // namespace core
+}  // namespace dynamic_fusion_slam

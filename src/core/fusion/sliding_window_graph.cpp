@@ -1,0 +1,501 @@
+#include "dynamic_fusion_slam/core/fusion/sliding_window_graph.h"
+
+#include "dynamic_fusion_slam/core/fusion/robust_loss.h"
+
+#include <ceres/crs_matrix.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace dynamic_fusion_slam {
+namespace core {
+
+struct SlidingWindowGraph::Edge {
+  double tj = 0.0;
+  bool imu = false;
+  ImuPreintegration pre;
+  std::unique_ptr<ceres::CostFunction> cost;
+  double cov_scale = 1.0;
+  double bias_hold = 1.0;
+  int dim = 15;
+};
+
+struct SlidingWindowGraph::Factor {
+  enum class Type { Relative, Anchored, Absolute, Decay };
+  Type type = Type::Relative;
+  std::string sensor_id;  ///< empty for the decay prior (never weighted)
+  double ta = 0.0;
+  double tb = 0.0;
+  std::unique_ptr<ceres::CostFunction> cost;
+  int dim = 6;
+};
+
+struct SlidingWindowGraph::Problem {
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  std::vector<double*> order;  ///< node blocks, oldest first
+};
+
+SlidingWindowGraph::SlidingWindowGraph(const GraphOptions& options) : options_(options) {}
+SlidingWindowGraph::~SlidingWindowGraph() = default;
+
+void SlidingWindowGraph::setOptions(const GraphOptions& options) {
+  const bool imu_changed = options.use_imu != options_.use_imu;
+  options_ = options;
+  if (imu_changed) edges_.clear();
+}
+
+// --- IMU ---------------------------------------------------------------------------------
+
+void SlidingWindowGraph::addImu(const ImuSample& s) {
+  if (!imu_.empty() && !(s.t > imu_.back().t)) return;
+  imu_.push_back(s);
+  const double keep_from =
+      (nodes_.empty() ? s.t : nodes_.begin()->first) - std::max(options_.imu_keep, 0.1);
+  while (imu_.size() > 2 && imu_[1].t < keep_from) imu_.pop_front();
+}
+
+double SlidingWindowGraph::imuUntil() const {
+  return imu_.empty() ? -std::numeric_limits<double>::infinity() : imu_.back().t;
+}
+
+std::vector<ImuSample> SlidingWindowGraph::imuSlice(double t0, double t1) const {
+  // The samples bounding [t0, t1] and those inside; sliceImuSamples interpolates the ends.
+  const auto by_t = [](const ImuSample& s, double t) { return s.t < t; };
+  auto first = std::lower_bound(imu_.begin(), imu_.end(), t0, by_t);
+  if (first != imu_.begin() && (first == imu_.end() || first->t > t0)) --first;
+  auto last = std::lower_bound(first, imu_.end(), t1, by_t);
+  if (last != imu_.end()) ++last;
+  return sliceImuSamples(std::vector<ImuSample>(first, last), t0, t1);
+}
+
+std::vector<ImuSample> SlidingWindowGraph::imuAfter(double t) const {
+  std::vector<ImuSample> out;
+  for (auto it = imu_.rbegin(); it != imu_.rend() && it->t > t; ++it) out.push_back(*it);
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+// --- nodes -------------------------------------------------------------------------------
+
+const GraphNode* SlidingWindowGraph::newest() const {
+  return nodes_.empty() ? nullptr : &nodes_.rbegin()->second;
+}
+
+const GraphNode* SlidingWindowGraph::oldest() const {
+  return nodes_.empty() ? nullptr : &nodes_.begin()->second;
+}
+
+GraphNode* SlidingWindowGraph::findMutable(double t) {
+  auto it = nodes_.lower_bound(t - options_.merge_tolerance);
+  if (it != nodes_.end() && std::abs(it->first - t) <= options_.merge_tolerance) return &it->second;
+  return nullptr;
+}
+
+const GraphNode* SlidingWindowGraph::find(double t) const {
+  return const_cast<SlidingWindowGraph*>(this)->findMutable(t);
+}
+
+void SlidingWindowGraph::initialise(const NavState& state, const Mat15& cov) {
+  nodes_.clear();
+  edges_.clear();
+  factors_.clear();
+  history_.clear();
+  GraphNode n;
+  n.t = state.t;
+  n.x = packNode(state);
+  n.cov = cov;
+  n.has_cov = true;
+  nodes_[n.t] = n;
+  const Eigen::MatrixXd S = sqrtInformation(cov);
+  prior_ = std::make_unique<MarginalizationPrior>(S, Eigen::VectorXd::Zero(kNodeTangent),
+                                                  std::vector<NodeBlock>{n.x});
+  prior_times_ = {n.t};
+}
+
+NavState SlidingWindowGraph::predict(double t) const {
+  if (nodes_.empty()) return NavState();
+  auto it = nodes_.upper_bound(t);
+  if (it != nodes_.begin()) --it;
+  const GraphNode& from = it->second;
+  NavState s = unpackNode(from.x.data(), from.t);
+  const double dt = t - from.t;
+  if (!(dt > 1e-9)) return s;
+  if (options_.use_imu && imuUntil() >= t) {
+    ImuPreintegration pre(options_.imu, s.gyro_bias, s.accel_bias);
+    if (pre.integrateInterval(imuSlice(from.t, t), from.t, t)) {
+      NavState p = pre.predict(s);
+      p.t = t;
+      return p;
+    }
+  }
+  s.pose.translation() += s.velocity * dt;
+  s.t = t;
+  return s;
+}
+
+const GraphNode* SlidingWindowGraph::ensureNode(double t, std::string* why) {
+  if (const GraphNode* n = find(t)) return n;
+  if (nodes_.empty() || t < nodes_.begin()->first) {
+    if (why) *why = "stamp before the window";
+    return nullptr;
+  }
+  GraphNode n;
+  n.t = t;
+  n.x = packNode(predict(t));
+  return &(nodes_[t] = n);
+}
+
+bool SlidingWindowGraph::poseAt(double t, Pose3* pose) const {
+  if (const GraphNode* n = find(t)) {
+    *pose = unpackNode(n->x.data(), n->t).pose;
+    return true;
+  }
+  auto it = history_.lower_bound(t - options_.merge_tolerance);
+  if (it != history_.end() && std::abs(it->first - t) <= options_.merge_tolerance) {
+    *pose = it->second;
+    return true;
+  }
+  return false;
+}
+
+// --- factors -----------------------------------------------------------------------------
+
+bool SlidingWindowGraph::addRelative(const std::string& sensor_id, double ta, double tb,
+                                     const Pose3& Z, const Mat6& cov) {
+  const GraphNode* b = find(tb);
+  if (!b) return false;
+  auto f = std::make_unique<Factor>();
+  f->sensor_id = sensor_id;
+  f->tb = b->t;
+  if (const GraphNode* a = find(ta)) {
+    if (!(a->t < b->t)) return false;
+    f->type = Factor::Type::Relative;
+    f->ta = a->t;
+    f->cost.reset(makeRelativePoseFactor(Z, cov));
+  } else {
+    Pose3 anchor;
+    if (!poseAt(ta, &anchor)) return false;
+    f->type = Factor::Type::Anchored;
+    f->ta = ta;
+    f->cost.reset(makeAnchoredPoseFactor(anchor, Z, cov));
+  }
+  if (!f->cost) return false;
+  factors_.push_back(std::move(f));
+  return true;
+}
+
+bool SlidingWindowGraph::addAbsolute(const std::string& sensor_id, double tb, const Pose3& Z,
+                                     const Mat6& cov) {
+  const GraphNode* b = find(tb);
+  if (!b) return false;
+  auto f = std::make_unique<Factor>();
+  f->type = Factor::Type::Absolute;
+  f->sensor_id = sensor_id;
+  f->ta = f->tb = b->t;
+  f->cost.reset(makeAnchoredPoseFactor(Pose3::Identity(), Z, cov));
+  if (!f->cost) return false;
+  factors_.push_back(std::move(f));
+  return true;
+}
+
+bool SlidingWindowGraph::addVelocityDecay(double ta, double tb, const Mat3& U, double retain,
+                                          double sigma) {
+  const GraphNode* a = find(ta);
+  const GraphNode* b = find(tb);
+  if (!a || !b || !(a->t < b->t)) return false;
+  auto f = std::make_unique<Factor>();
+  f->type = Factor::Type::Decay;
+  f->ta = a->t;
+  f->tb = b->t;
+  f->dim = 3;
+  f->cost.reset(makeVelocityDecayFactor(U, retain, sigma));
+  if (!f->cost) return false;
+  factors_.push_back(std::move(f));
+  return true;
+}
+
+void SlidingWindowGraph::setBiasHold(double tb, double scale) {
+  pending_bias_hold_[tb] = scale;
+  for (auto& kv : edges_) {
+    // Forces the edge ending at tb to be rebuilt with the new scale at the next solve.
+    if (std::abs(kv.second->tj - tb) <= options_.merge_tolerance) {
+      kv.second->tj = -std::numeric_limits<double>::infinity();
+    }
+  }
+}
+
+std::map<std::string, int> SlidingWindowGraph::factorCounts() const {
+  std::map<std::string, int> c;
+  for (const auto& f : factors_) {
+    if (!f->sensor_id.empty()) ++c[f->sensor_id];
+  }
+  return c;
+}
+
+std::vector<GraphNode> SlidingWindowGraph::nodes() const {
+  std::vector<GraphNode> out;
+  for (const auto& kv : nodes_) out.push_back(kv.second);
+  return out;
+}
+
+// --- edges, problem, solve ----------------------------------------------------------------
+
+void SlidingWindowGraph::refreshEdges() {
+  for (auto it = edges_.begin(); it != edges_.end();) {
+    it = nodes_.count(it->first) ? std::next(it) : edges_.erase(it);
+  }
+  for (auto it = nodes_.begin(); it != nodes_.end(); ++it) {
+    auto next = std::next(it);
+    if (next == nodes_.end()) break;
+    const double ti = it->first, tj = next->first;
+    const NavState si = unpackNode(it->second.x.data(), ti);
+    std::unique_ptr<Edge>& e = edges_[ti];
+    bool rebuild = !e || e->tj != tj;
+    if (!rebuild && !e->imu && options_.use_imu && imuUntil() >= tj) rebuild = true;
+    if (!rebuild && e->imu) {
+      rebuild = (si.gyro_bias - e->pre.gyroBias()).norm() > 2e-3 ||
+                (si.accel_bias - e->pre.accelBias()).norm() > 5e-2;
+    }
+    if (!rebuild) continue;
+    auto fresh = std::make_unique<Edge>();
+    fresh->tj = tj;
+    fresh->cov_scale = e ? e->cov_scale : imu_cov_scale_;
+    auto hold = pending_bias_hold_.find(tj);
+    fresh->bias_hold = hold != pending_bias_hold_.end() ? hold->second : (e ? e->bias_hold : 1.0);
+    if (options_.use_imu && imuUntil() >= tj) {
+      ImuPreintegration pre(options_.imu, si.gyro_bias, si.accel_bias);
+      if (pre.integrateInterval(imuSlice(ti, tj), ti, tj)) {
+        fresh->pre = pre;
+        fresh->cost.reset(makeImuFactor(pre, fresh->cov_scale, fresh->bias_hold));
+        fresh->imu = static_cast<bool>(fresh->cost);
+      }
+    }
+    if (!fresh->cost) fresh->cost.reset(makeMotionModelFactor(tj - ti, options_.motion));
+    e = std::move(fresh);
+  }
+  for (auto it = pending_bias_hold_.begin(); it != pending_bias_hold_.end();) {
+    it = it->first < (nodes_.empty() ? 0.0 : nodes_.begin()->first) ? pending_bias_hold_.erase(it)
+                                                                   : std::next(it);
+  }
+}
+
+std::unique_ptr<ceres::LossFunction> SlidingWindowGraph::lossFor(int dim, double weight) const {
+  ceres::LossFunction* base = nullptr;
+  if (options_.robust_loss && options_.lambda_robust > 0.0) {
+    base = new AdaptiveRobustLoss(options_.lambda_robust / std::sqrt(std::max(dim, 1)));
+  }
+  if (weight == 1.0) return std::unique_ptr<ceres::LossFunction>(base);
+  return std::make_unique<ceres::ScaledLoss>(base, weight, ceres::TAKE_OWNERSHIP);
+}
+
+std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
+    const std::map<std::string, double>& weights) {
+  refreshEdges();
+  auto P = std::make_unique<Problem>();
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  P->problem = std::make_unique<ceres::Problem>(po);
+  for (auto& kv : nodes_) {
+    P->problem->AddParameterBlock(kv.second.x.data(), kNodeSize, &manifold_);
+    P->order.push_back(kv.second.x.data());
+  }
+  if (prior_) {
+    std::vector<double*> blocks;
+    for (double t : prior_times_) {
+      GraphNode* n = findMutable(t);
+      if (!n) break;
+      blocks.push_back(n->x.data());
+    }
+    if (blocks.size() == prior_times_.size()) P->problem->AddResidualBlock(prior_.get(), nullptr, blocks);
+  }
+  for (auto& kv : edges_) {
+    GraphNode* a = findMutable(kv.first);
+    GraphNode* b = findMutable(kv.second->tj);
+    if (!a || !b || !kv.second->cost) continue;
+    P->losses.push_back(lossFor(kv.second->dim, 1.0));
+    P->problem->AddResidualBlock(kv.second->cost.get(), P->losses.back().get(), a->x.data(),
+                                 b->x.data());
+  }
+  for (auto& f : factors_) {
+    double w = 1.0;
+    if (!f->sensor_id.empty()) {
+      auto it = weights.find(f->sensor_id);
+      if (it != weights.end()) w = it->second;
+    }
+    if (!(w > 0.0)) continue;
+    GraphNode* b = findMutable(f->tb);
+    if (!b) continue;
+    P->losses.push_back(f->type == Factor::Type::Decay ? nullptr : lossFor(f->dim, w));
+    if (f->type == Factor::Type::Relative || f->type == Factor::Type::Decay) {
+      GraphNode* a = findMutable(f->ta);
+      if (!a) continue;
+      P->problem->AddResidualBlock(f->cost.get(), P->losses.back().get(), a->x.data(), b->x.data());
+    } else {
+      P->problem->AddResidualBlock(f->cost.get(), P->losses.back().get(), b->x.data());
+    }
+  }
+  return P;
+}
+
+SolveSummary SlidingWindowGraph::solve(const std::map<std::string, double>& weights) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SolveSummary out;
+  if (nodes_.empty()) return out;
+  const std::map<double, GraphNode> backup = nodes_;
+  auto P = build(weights);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = std::max(options_.max_iterations, 1);
+  so.max_solver_time_in_seconds = std::max(options_.time_budget, 1e-4);
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, P->problem.get(), &summary);
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.initial_cost = summary.initial_cost;
+  out.final_cost = summary.final_cost;
+  out.ok = summary.IsSolutionUsable();
+  for (const auto& kv : nodes_) {
+    if (!std::all_of(kv.second.x.begin(), kv.second.x.end(),
+                     [](double v) { return std::isfinite(v); })) {
+      out.ok = false;
+    }
+  }
+  if (!out.ok) nodes_ = backup;  // never let a failed solve into the state
+  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+bool SlidingWindowGraph::computeCovariances(const std::map<std::string, double>& weights) {
+  if (nodes_.empty()) return false;
+  auto P = build(weights);
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = P->order;
+  eo.apply_loss_function = true;
+  ceres::CRSMatrix crs;
+  if (!P->problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return false;
+  const int n = crs.num_cols;
+  if (n != kNodeTangent * static_cast<int>(nodes_.size())) return false;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int a = crs.rows[r]; a < crs.rows[r + 1]; ++a) {
+      for (int b = crs.rows[r]; b < crs.rows[r + 1]; ++b) {
+        H(crs.cols[a], crs.cols[b]) += crs.values[a] * crs.values[b];
+      }
+    }
+  }
+  Eigen::LLT<Eigen::MatrixXd> llt(H);
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::MatrixXd C = llt.solve(Eigen::MatrixXd::Identity(n, n));
+  if (!C.allFinite()) return false;
+  int k = 0;
+  for (auto& kv : nodes_) {
+    kv.second.cov = C.block<kNodeTangent, kNodeTangent>(k * kNodeTangent, k * kNodeTangent);
+    kv.second.has_cov = true;
+    ++k;
+  }
+  return true;
+}
+
+void SlidingWindowGraph::marginaliseExcess(const std::map<std::string, double>& weights) {
+  while (static_cast<int>(nodes_.size()) > std::max(options_.window_size, 2)) {
+    refreshEdges();
+    auto first = nodes_.begin();
+    const double t0 = first->first;
+    double* x0 = first->second.x.data();
+    std::vector<ResidualTerm> terms;
+    std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+    std::vector<double> kept_times;
+    const auto keep = [&](double t) {
+      if (std::abs(t - t0) > options_.merge_tolerance &&
+          std::find(kept_times.begin(), kept_times.end(), t) == kept_times.end()) {
+        kept_times.push_back(t);
+      }
+    };
+    const auto block = [&](double t) { return findMutable(t)->x.data(); };
+    if (prior_ && std::find(prior_times_.begin(), prior_times_.end(), t0) != prior_times_.end()) {
+      bool all = true;
+      for (double t : prior_times_) all = all && findMutable(t);
+      if (all) {
+        ResidualTerm term;
+        term.cost = prior_.get();
+        for (double t : prior_times_) {
+          term.blocks.push_back(block(t));
+          keep(t);
+        }
+        terms.push_back(term);
+      }
+    }
+    auto e = edges_.find(t0);
+    if (e != edges_.end() && e->second->cost && findMutable(e->second->tj)) {
+      losses.push_back(lossFor(e->second->dim, 1.0));
+      terms.push_back({e->second->cost.get(), losses.back().get(), {x0, block(e->second->tj)}});
+      keep(e->second->tj);
+    }
+    for (const auto& f : factors_) {
+      const bool two = f->type == Factor::Type::Relative || f->type == Factor::Type::Decay;
+      const bool touches = f->tb == t0 || (two && f->ta == t0);
+      if (!touches || !findMutable(f->tb) || (two && !findMutable(f->ta))) continue;
+      double w = 1.0;
+      auto it = weights.find(f->sensor_id);
+      if (!f->sensor_id.empty() && it != weights.end()) w = it->second;
+      if (!(w > 0.0)) continue;
+      losses.push_back(f->type == Factor::Type::Decay ? nullptr : lossFor(f->dim, w));
+      ResidualTerm term{f->cost.get(), losses.back().get(), {}};
+      if (two) term.blocks.push_back(block(f->ta));
+      term.blocks.push_back(block(f->tb));
+      terms.push_back(term);
+      if (two) keep(f->ta);
+      keep(f->tb);
+    }
+    std::sort(kept_times.begin(), kept_times.end());
+    std::vector<double*> kept;
+    for (double t : kept_times) kept.push_back(block(t));
+    std::string why;
+    std::unique_ptr<MarginalizationPrior> prior =
+        kept.empty() ? nullptr : marginalize(terms, {x0}, kept, &why);
+    // Remove what touched the node.
+    history_[t0] = unpackNode(x0, t0).pose;
+    factors_.erase(std::remove_if(factors_.begin(), factors_.end(),
+                                  [t0](const std::unique_ptr<Factor>& f) {
+                                    const bool two = f->type == Factor::Type::Relative ||
+                                                     f->type == Factor::Type::Decay;
+                                    return f->tb == t0 || (two && f->ta == t0);
+                                  }),
+                   factors_.end());
+    edges_.erase(t0);
+    nodes_.erase(first);
+    if (prior) {
+      prior_ = std::move(prior);
+      prior_times_ = kept_times;
+    } else {
+      // Keep the gauge fixed: a prior on the new oldest node from its marginal covariance.
+      ++marginalisation_failures_;
+      GraphNode& n = nodes_.begin()->second;
+      const Mat15 cov = n.has_cov ? n.cov : Mat15::Identity() * 1e-4;
+      prior_ = std::make_unique<MarginalizationPrior>(sqrtInformation(cov),
+                                                      Eigen::VectorXd::Zero(kNodeTangent),
+                                                      std::vector<NodeBlock>{n.x});
+      prior_times_ = {n.t};
+    }
+  }
+  if (!nodes_.empty()) {
+    const double oldest_t = nodes_.begin()->first;
+    while (!history_.empty() && history_.begin()->first < oldest_t - options_.anchor_history) {
+      history_.erase(history_.begin());
+    }
+  }
+}
+
+}  // namespace core
+}  // namespace dynamic_fusion_slam
