@@ -15,4 +15,8 @@
          base_class_type="nodelet::Nodelet">
     <description>3D LiDAR odometry (deskew, edge/plane features, scan-to-local-map registration): relative motion with covariance and degeneracy figures on `measurements`.</description>
   </class>
+  <class name="dynamic_fusion_slam/MapNodelet" type="dynamic_fusion_slam::MapNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Maps from the fused poses: OctoMap 3D occupancy (markers, voxel cloud, .bt/.ot), MRPT point map and 2D occupancy grid; service save_map.</description>
+  </class>
 </library>

@@ -4,7 +4,8 @@
   Inputs (remap them to your robot's topics): imu/data, points_raw, stereo/left|right/image_raw
   and camera_info, rgbd/image|depth|camera_info, odom_in, front-end measurements on
   `measurements`. Outputs: odometry, path, TF map->odom->base_link, sensor_weights,
-  sensor_health, /diagnostics.
+  sensor_health, /diagnostics; with mapping:=true (default when lidar is on) the
+  map/* topics and the mapping/save_map service.
 -->
 <launch>
   <arg name="imu" default="true"/>
@@ -12,6 +13,7 @@
   <arg name="stereo" default="true"/>
   <arg name="rgbd" default="false"/>
   <arg name="odom" default="true"/>
+  <arg name="mapping" default="$(arg lidar)"/>  <!-- maps from the fused poses and the LiDAR -->
   <arg name="bag" default=""/>
   <arg name="use_sim_time" default="$(eval arg('bag') != '')"/>
   <arg name="bag_rate" default="1.0"/>
@@ -32,6 +34,10 @@
   </include>
 
   <include if="$(arg lidar)" file="$(dirname)/include/lidar.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+
+  <include if="$(arg mapping)" file="$(dirname)/include/mapping.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
 
