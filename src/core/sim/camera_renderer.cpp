@@ -5,22 +5,77 @@
 #include <limits>
 #include <thread>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace dynamic_fusion_slam {
 namespace core {
 namespace sim {
 
 namespace {
 constexpr int kTile = 16;
-constexpr int kMaxLights = 4;
+constexpr int kMaxLights = 4;  ///< = the four lanes of addLights4
 constexpr std::size_t kNoiseSize = 1u << 20;
-/// Blinn-Phong term (n.h/|h|)^(2^k) without a square root; 0 when negligible.
-inline double specular(const Vec3& n, const Vec3& h, int k) {
-  const double nh = n.dot(h);
-  if (nh <= 0.0) return 0.0;
-  double s2 = nh * nh / h.squaredNorm();  // cos^2
-  if (s2 < 0.6) return 0.0;                // cos < 0.77: below 2% for k >= 4
+/// Blinn-Phong term (n.h/|h|)^(2^k) without a square root; 0 when negligible. Float: the
+/// shading figures need ~1e-4 relative precision, the geometry stays in double.
+inline float specular(const Eigen::Vector3f& n, const Eigen::Vector3f& h, int k) {
+  const float nh = n.dot(h);
+  if (nh <= 0.f) return 0.f;
+  const float nh2 = nh * nh, hh = h.squaredNorm();
+  if (nh2 < 0.6f * hh) return 0.f;  // cos < 0.77: below 2% for k >= 4 (no division needed)
+  float s2 = nh2 / hh;              // cos^2
   for (int i = 1; i < k; ++i) s2 *= s2;
   return s2;
+}
+
+/// Diffuse and (when shininess_log2 > 0) specular sums of four point lights at surface point
+/// p with unit normal n (facing the viewer) and unit view ray d: adds
+///   sum_k e_k (n.l_k) / |l_k|  to *diffuse and  sum_k e_k s_k  to *spec,
+/// e_k = I_k / (1 + |l_k|^2 / r_k^2), s_k the Blinn-Phong term of specular(), over the lights
+/// with n.l_k > 0. Four lanes of SSE (IEEE float ops, so the same figures as the scalar form).
+inline void addLights4(const float* lx, const float* ly, const float* lz, const float* li, const float* lr,
+                       const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3f& d,
+                       int shininess_log2, float* diffuse, float* spec) {
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps();
+  const __m128 dx = _mm_sub_ps(_mm_loadu_ps(lx), _mm_set1_ps(p.x()));
+  const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ly), _mm_set1_ps(p.y()));
+  const __m128 dz = _mm_sub_ps(_mm_loadu_ps(lz), _mm_set1_ps(p.z()));
+  const __m128 nx = _mm_set1_ps(n.x()), ny = _mm_set1_ps(n.y()), nz = _mm_set1_ps(n.z());
+  const __m128 nl = _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, dx), _mm_mul_ps(ny, dy)), _mm_mul_ps(nz, dz));
+  const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+  const __m128 inv = _mm_div_ps(_mm_set1_ps(1.f), _mm_sqrt_ps(d2));
+  const __m128 e = _mm_div_ps(_mm_loadu_ps(li), _mm_add_ps(_mm_set1_ps(1.f), _mm_mul_ps(d2, _mm_loadu_ps(lr))));
+  const __m128 facing = _mm_cmpgt_ps(nl, zero);
+  alignas(16) float out[4];
+  _mm_store_ps(out, _mm_and_ps(facing, _mm_mul_ps(_mm_mul_ps(e, nl), inv)));
+  *diffuse += out[0] + out[1] + out[2] + out[3];
+  if (shininess_log2 <= 0) return;
+  const __m128 hx = _mm_sub_ps(_mm_mul_ps(dx, inv), _mm_set1_ps(d.x()));
+  const __m128 hy = _mm_sub_ps(_mm_mul_ps(dy, inv), _mm_set1_ps(d.y()));
+  const __m128 hz = _mm_sub_ps(_mm_mul_ps(dz, inv), _mm_set1_ps(d.z()));
+  const __m128 nh = _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, hx), _mm_mul_ps(ny, hy)), _mm_mul_ps(nz, hz));
+  const __m128 hh = _mm_add_ps(_mm_add_ps(_mm_mul_ps(hx, hx), _mm_mul_ps(hy, hy)), _mm_mul_ps(hz, hz));
+  const __m128 nh2 = _mm_mul_ps(nh, nh);
+  const __m128 keep = _mm_and_ps(_mm_and_ps(facing, _mm_cmpgt_ps(nh, zero)),
+                                 _mm_cmpge_ps(nh2, _mm_mul_ps(_mm_set1_ps(0.6f), hh)));
+  __m128 s2 = _mm_and_ps(keep, _mm_div_ps(nh2, hh));
+  for (int i = 1; i < shininess_log2; ++i) s2 = _mm_mul_ps(s2, s2);
+  _mm_store_ps(out, _mm_mul_ps(e, s2));
+  *spec += out[0] + out[1] + out[2] + out[3];
+#else
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3f l = Eigen::Vector3f(lx[k], ly[k], lz[k]) - p;
+    const float nl = n.dot(l);
+    if (nl <= 0.f) continue;
+    const float d2 = l.squaredNorm();
+    const float inv = 1.f / std::sqrt(d2);
+    const float e = li[k] / (1.f + d2 * lr[k]);
+    *diffuse += e * nl * inv;
+    if (shininess_log2 > 0) *spec += e * specular(n, l * inv - d, shininess_log2);
+  }
+#endif
 }
 }  // namespace
 
@@ -44,7 +99,23 @@ struct CameraRenderer::FrameContext {
   double max_distance = 200.0;
   std::vector<Primitive> movers;
   std::vector<Eigen::AlignedBox3d> mover_bounds;
-  std::vector<PointLight> lights;
+  /// Materials in the form the shading loop reads (float, texture resolved).
+  struct Shade {
+    const Texture* texture = nullptr;
+    float specular = 0.f;
+    int shininess_log2 = 4;
+    bool receives_shadow = false;
+  };
+  /// The (up to kMaxLights = 4) strongest lights as a structure of arrays; unused slots have
+  /// zero intensity and a far position.
+  float light_x[kMaxLights] = {1e6f, 1e6f, 1e6f, 1e6f}, light_y[kMaxLights] = {1e6f, 1e6f, 1e6f, 1e6f},
+        light_z[kMaxLights] = {1e6f, 1e6f, 1e6f, 1e6f};
+  float light_i[kMaxLights] = {0.f, 0.f, 0.f, 0.f}, light_inv_r2[kMaxLights] = {0.f, 0.f, 0.f, 0.f};
+  std::vector<Shade> shades;
+  Eigen::Vector3f o_f = Eigen::Vector3f::Zero();  ///< camera centre, float
+  Eigen::Vector3f sun = Eigen::Vector3f::UnitZ();
+  float sun_intensity = 0.f, ambient = 0.f, sky = -1.f;
+  float grey_scale = 255.f;  ///< exposure * 255
   cv::Mat* image = nullptr;
   cv::Mat* depth = nullptr;
   std::size_t noise_offset = 0;
@@ -94,10 +165,28 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
   }
   std::sort(ranked.begin(), ranked.end());
   for (std::size_t k = 0; k < ranked.size() && k < static_cast<std::size_t>(kMaxLights); ++k) {
-    PointLight L = lights[ranked[k].second];
-    L.radius = 1.0 / (L.radius * L.radius);  // per-frame copy: store 1/r^2
-    ctx.lights.push_back(L);
+    const PointLight& L = lights[ranked[k].second];
+    ctx.light_x[k] = static_cast<float>(L.position.x());
+    ctx.light_y[k] = static_cast<float>(L.position.y());
+    ctx.light_z[k] = static_cast<float>(L.position.z());
+    ctx.light_i[k] = static_cast<float>(L.intensity);
+    ctx.light_inv_r2[k] = static_cast<float>(1.0 / (L.radius * L.radius));
   }
+  for (const Material& m : world.materials()) {
+    FrameContext::Shade sh;
+    sh.texture = &world.textures()[m.texture];
+    sh.specular = static_cast<float>(m.specular);
+    sh.shininess_log2 = m.shininess_log2;
+    sh.receives_shadow = m.receives_shadow;
+    ctx.shades.push_back(sh);
+  }
+  const Lighting& lighting = world.lighting();
+  ctx.o_f = ctx.o.cast<float>();
+  ctx.sun = lighting.sun_direction.cast<float>();
+  ctx.sun_intensity = static_cast<float>(lighting.sun_intensity);
+  ctx.ambient = static_cast<float>(lighting.ambient);
+  ctx.sky = static_cast<float>(lighting.sky);
+  ctx.grey_scale = static_cast<float>(exposure * 255.0);
 
   const int tile_rows = (H + kTile - 1) / kTile;
   auto work = [&](int first) {
@@ -115,19 +204,44 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
   }
 }
 
+bool CameraRenderer::coversTile(const FrameContext& ctx, const std::vector<Candidate>& order, int ua, int ub,
+                                int va, int vb) const {
+  // The first candidate, a quad, hit by the four corner rays of the tile well inside its
+  // edges: the hit points of all the tile's rays lie in the convex hull of the corner hits,
+  // hence on the quad, and the largest of their distances is at a corner (|x - o| is convex).
+  // If every other candidate's bounds are further than that, none can be nearer anywhere.
+  if (order.empty() || order[0].kind != 1) return false;
+  const Candidate& k = order[0];
+  const Eigen::Matrix3f Rf = ctx.R.cast<float>();
+  const int W = intrinsics_.width;
+  constexpr double kMargin = 1e-6;  // [m]: float rounding of the in-between rays stays inside
+  double t_max = 0.0;
+  const int us[2] = {ua, ub}, vs[2] = {va, vb};
+  for (int cu = 0; cu < 2; ++cu)
+    for (int cv = 0; cv < 2; ++cv) {
+      const Vec3 d = (Rf * dirs_[static_cast<std::size_t>(vs[cv]) * W + us[cu]]).cast<double>();
+      const double dn = k.a.dot(d);
+      if (std::abs(dn) < 1e-12) return false;
+      const double t = k.k0 / dn;
+      if (!(t > 1e-3 && t < ctx.max_distance)) return false;
+      const double sq = k.k1 + t * k.b.dot(d), wq = k.k2 + t * k.c.dot(d);
+      if (!(sq > kMargin && sq < k.k3 - kMargin && wq > kMargin && wq < k.k4 - kMargin)) return false;
+      t_max = std::max(t_max, t);
+    }
+  return order.size() < 2 || order[1].min_dist > t_max * (1.0 + 1e-9) + 1e-6;
+}
+
 void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::vector<int>& cand,
                                    std::vector<Candidate>& order) const {
   const int W = intrinsics_.width, H = intrinsics_.height;
   const World& world = *ctx.world;
   const auto& prims = world.primitives();
-  const auto& mats = world.materials();
-  const auto& texs = world.textures();
-  const Lighting& lighting = world.lighting();
-  const Vec3 sun = lighting.sun_direction;
   const double fx = intrinsics_.fx;
+  const float inv_fx = static_cast<float>(1.0 / fx);
   const int v0 = tile_row * kTile, v1 = std::min(H, v0 + kTile);
   const Eigen::Matrix3f Rf = ctx.R.cast<float>();
   std::vector<Plane> planes(4);
+  Hit hit, tmp;
   for (int u0 = 0; u0 < W; u0 += kTile) {
     const int u1 = std::min(W, u0 + kTile);
     // Tile frustum from its (slightly enlarged) corner rays.
@@ -185,6 +299,11 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
       if (!out) add(ctx.movers[k], ctx.mover_bounds[k], -1 - static_cast<int>(k));
     }
     std::sort(order.begin(), order.end());
+    // A nearest quad that covers the whole tile: every pixel's nearest hit (see coversTile).
+    if (coversTile(ctx, order, u0, u1 - 1, v0, v1 - 1)) {
+      order.resize(1);
+      order[0].min_dist = 0.0;
+    }
 
     for (int v = v0; v < v1; ++v) {
       std::uint8_t* img_row = ctx.image->ptr<std::uint8_t>(v);
@@ -197,7 +316,6 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
         ray.d = (Rf * dc).cast<double>();
         const Vec3& d = ray.d;
         double best = ctx.max_distance;
-        Hit hit, tmp;
         const Candidate* win = nullptr;
         double win_s = 0.0, win_w = 0.0;
         for (const Candidate& k : order) {
@@ -251,47 +369,43 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
             hit.v = q.y() + 0.37 * q.z();
           }
         }
-        double value;
+        float value;
         if (!found) {
-          value = lighting.sky < 0.0 ? 0.0 : lighting.sky * (0.85 + 0.15 * std::max(0.0, ray.d.z()));
+          value = ctx.sky < 0.f ? 0.f : ctx.sky * (0.85f + 0.15f * std::max(0.f, static_cast<float>(d.z())));
           if (depth_row != nullptr) depth_row[u] = std::numeric_limits<float>::quiet_NaN();
         } else {
-          const Material& m = mats[hit.material];
-          Vec3 n = hit.normal;
-          double ndv = n.dot(ray.d);
-          if (ndv > 0.0) {
+          const FrameContext::Shade& m = ctx.shades[hit.material];
+          const Eigen::Vector3f df = d.cast<float>();
+          Eigen::Vector3f n = hit.normal.cast<float>();
+          float ndv = n.dot(df);
+          if (ndv > 0.f) {
             n = -n;
           } else {
             ndv = -ndv;
           }
-          const Vec3 p = ray.o + hit.t * ray.d;
-          const double footprint = hit.t / (fx * std::max(0.15, ndv));
-          const double albedo = texs[m.texture].sample(hit.u, hit.v, footprint);
-          double light = lighting.ambient, spec = 0.0;
-          const bool shiny = m.specular > 0.0;
-          for (const PointLight& L : ctx.lights) {
-            const Vec3 lraw = L.position - p;
-            const double nl = n.dot(lraw);
-            if (nl <= 0.0) continue;
-            const double d2 = lraw.squaredNorm();
-            const double inv = 1.0 / std::sqrt(d2);
-            const double e = L.intensity / (1.0 + d2 * L.radius);  // radius holds 1/r^2 here
-            light += e * nl * inv;
-            if (shiny) spec += m.specular * e * specular(n, lraw * inv - ray.d, m.shininess_log2);
-          }
-          if (lighting.sun_intensity > 0.0) {
-            const double ndl = n.dot(sun);
-            if (ndl > 0.0) {
-              const double lit = m.receives_shadow ? world.shadowMap().lit(p.x(), p.y()) : 1.0;
-              light += lighting.sun_intensity * ndl * lit;
-              if (shiny) spec += m.specular * lighting.sun_intensity * lit * specular(n, sun - ray.d, m.shininess_log2);
+          const float tf = static_cast<float>(hit.t);
+          const Eigen::Vector3f p = ctx.o_f + tf * df;
+          const float footprint = tf * inv_fx / std::max(0.15f, ndv);
+          const float albedo = m.texture->sample(hit.u, hit.v, footprint);
+          float light = ctx.ambient, spec = 0.f;
+          const bool shiny = m.specular > 0.f;
+          addLights4(ctx.light_x, ctx.light_y, ctx.light_z, ctx.light_i, ctx.light_inv_r2, p, n, df,
+                     shiny ? m.shininess_log2 : 0, &light, &spec);
+          spec *= m.specular;
+          if (ctx.sun_intensity > 0.f) {
+            const float ndl = n.dot(ctx.sun);
+            if (ndl > 0.f) {
+              const float lit = m.receives_shadow ? world.shadowMap().lit(p.x(), p.y()) : 1.f;
+              light += ctx.sun_intensity * ndl * lit;
+              if (shiny)
+                spec += m.specular * ctx.sun_intensity * lit * specular(n, ctx.sun - df, m.shininess_log2);
             }
           }
           value = albedo * light + spec;
           if (depth_row != nullptr) depth_row[u] = static_cast<float>(hit.t * dc.z());
         }
-        const double g = value * ctx.exposure * 255.0 + noise_[(ctx.noise_offset + pix) & (kNoiseSize - 1)];
-        img_row[u] = static_cast<std::uint8_t>(g <= 0.0 ? 0.0 : (g >= 255.0 ? 255.0 : g + 0.5));
+        const float g = value * ctx.grey_scale + noise_[(ctx.noise_offset + pix) & (kNoiseSize - 1)];
+        img_row[u] = static_cast<std::uint8_t>(g <= 0.f ? 0.f : (g >= 255.f ? 255.f : g + 0.5f));
       }
     }
   }

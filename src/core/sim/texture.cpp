@@ -130,36 +130,6 @@ Texture Texture::generate(TextureStyle style, double tile_size, double mean, dou
   return t;
 }
 
-float Texture::sample(double u, double v, double footprint) const {
-  if (levels_.empty()) return 0.5f;
-  // Mip level: footprint in texels of level 0, rounded down to a power of two.
-  int level = 0;
-  const float texels = static_cast<float>(footprint * texels_per_metre_);
-  if (texels >= 2.f) {
-    // floor(log2(texels)) from the IEEE-754 exponent bits.
-    std::uint32_t bits;
-    std::memcpy(&bits, &texels, sizeof bits);
-    const int e = static_cast<int>((bits >> 23) & 0xffu) - 127;
-    level = std::min(static_cast<int>(levels_.size()) - 1, e);
-  }
-  const cv::Mat& img = levels_[level];
-  const int n = img.cols;
-  const double scale = texels_per_metre_ / (1 << level);
-  const double fu = u * scale - 0.5, fv = v * scale - 0.5;
-  if (!(std::abs(fu) < 1e15 && std::abs(fv) < 1e15)) return 0.5f;
-  const long long iu = static_cast<long long>(fu) - (fu < 0.0 ? 1 : 0);
-  const long long iv = static_cast<long long>(fv) - (fv < 0.0 ? 1 : 0);
-  const float tx = static_cast<float>(fu - static_cast<double>(iu)), ty = static_cast<float>(fv - static_cast<double>(iv));
-  // Wrap (n is a power of two; the mask keeps negative coordinates right).
-  const int x0 = static_cast<int>(iu & (n - 1)), y0 = static_cast<int>(iv & (n - 1));
-  const int x1 = (x0 + 1) & (n - 1), y1 = (y0 + 1) & (n - 1);
-  const std::uint8_t* r0 = img.ptr<std::uint8_t>(y0);
-  const std::uint8_t* r1 = img.ptr<std::uint8_t>(y1);
-  const float a = r0[x0] + (static_cast<float>(r0[x1]) - r0[x0]) * tx;
-  const float b = r1[x0] + (static_cast<float>(r1[x1]) - r1[x0]) * tx;
-  return (a + (b - a) * ty) * (1.f / 255.f);
-}
-
 }  // namespace sim
 }  // namespace core
 }  // namespace dynamic_fusion_slam

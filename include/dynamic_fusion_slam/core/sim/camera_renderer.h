@@ -42,6 +42,10 @@ class CameraRenderer {
   struct Candidate;
   void renderTileRow(const FrameContext& ctx, int tile_row, std::vector<int>& scratch,
                      std::vector<Candidate>& order) const;
+  /// True when order[0] is a quad that is the nearest hit of every pixel of the tile
+  /// [ua, ub] x [va, vb] (inclusive pixel bounds); order sorted by distance.
+  bool coversTile(const FrameContext& ctx, const std::vector<Candidate>& order, int ua, int ub, int va,
+                  int vb) const;
 
   CameraIntrinsics intrinsics_;
   int threads_;

@@ -10,6 +10,10 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -26,6 +30,7 @@ class Texture {
   static Texture generate(TextureStyle style, double tile_size, double mean, double contrast,
                           std::mt19937_64& rng, int resolution = 256);
   /// Albedo at surface coordinates (u, v) [m]; footprint = metres covered by one pixel.
+  /// Inline: the camera renderer calls it once per pixel.
   float sample(double u, double v, double footprint) const;
   int levels() const { return static_cast<int>(levels_.size()); }
   const cv::Mat& level(int k) const { return levels_[k]; }
@@ -34,6 +39,51 @@ class Texture {
   std::vector<cv::Mat> levels_;  ///< CV_8UC1 (albedo * 255), square, size res >> k
   double texels_per_metre_ = 1.0;
 };
+
+inline float Texture::sample(double u, double v, double footprint) const {
+  if (levels_.empty()) return 0.5f;
+  // Mip level: footprint in texels of level 0, rounded down to a power of two.
+  int level = 0;
+  const float texels = static_cast<float>(footprint * texels_per_metre_);
+  if (texels >= 2.f) {
+    // floor(log2(texels)) from the IEEE-754 exponent bits.
+    std::uint32_t bits;
+    std::memcpy(&bits, &texels, sizeof bits);
+    const int e = static_cast<int>((bits >> 23) & 0xffu) - 127;
+    level = std::min(static_cast<int>(levels_.size()) - 1, e);
+  }
+  const cv::Mat& img = levels_[level];
+  const int mask = img.cols - 1;  // n is a power of two: the mask wraps negative coordinates too
+  // Float texel coordinates: exact to ~1e-3 texel up to |coordinate| ~ 16k texels; beyond
+  // (or non-finite) the lookup falls back to double to stay exact.
+  const double scale = texels_per_metre_ / (1 << level);
+  const double fud = u * scale - 0.5, fvd = v * scale - 0.5;
+  if (!(std::abs(fud) < 1e15 && std::abs(fvd) < 1e15)) return 0.5f;
+  long long iu, iv;
+  float tx, ty;
+  if (std::abs(fud) < 16384.0 && std::abs(fvd) < 16384.0) {
+    const float fu = static_cast<float>(fud), fv = static_cast<float>(fvd);
+    int ju = static_cast<int>(fu), jv = static_cast<int>(fv);  // truncation, then floor
+    ju -= fu < static_cast<float>(ju) ? 1 : 0;
+    jv -= fv < static_cast<float>(jv) ? 1 : 0;
+    iu = ju;
+    iv = jv;
+    tx = fu - static_cast<float>(ju);
+    ty = fv - static_cast<float>(jv);
+  } else {
+    iu = static_cast<long long>(fud) - (fud < 0.0 ? 1 : 0);
+    iv = static_cast<long long>(fvd) - (fvd < 0.0 ? 1 : 0);
+    tx = static_cast<float>(fud - static_cast<double>(iu));
+    ty = static_cast<float>(fvd - static_cast<double>(iv));
+  }
+  const int x0 = static_cast<int>(iu & mask), y0 = static_cast<int>(iv & mask);
+  const int x1 = (x0 + 1) & mask, y1 = (y0 + 1) & mask;
+  const std::uint8_t* r0 = img.data + img.step[0] * static_cast<std::size_t>(y0);
+  const std::uint8_t* r1 = img.data + img.step[0] * static_cast<std::size_t>(y1);
+  const float a = r0[x0] + (static_cast<float>(r0[x1]) - r0[x0]) * tx;
+  const float b = r1[x0] + (static_cast<float>(r1[x1]) - r1[x0]) * tx;
+  return (a + (b - a) * ty) * (1.f / 255.f);
+}
 
 }  // namespace sim
 }  // namespace core
