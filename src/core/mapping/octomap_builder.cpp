@@ -71,8 +71,10 @@ OctomapInsertStats OctomapBuilder::insert(const MapScan& scan) {
   }
   st.used = cloud.size();
   if (cloud.size() == 0) return st;
+  // Lazy evaluation: the leaves are updated per ray, the inner nodes once per sweep.
   tree_->insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), options_.max_range,
-                          /*lazy_eval=*/false, options_.discretize);
+                          /*lazy_eval=*/true, options_.discretize);
+  tree_->updateInnerOccupancy();
   st.inserted = true;
   ++scans_;
   return st;
