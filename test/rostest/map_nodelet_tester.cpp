@@ -193,6 +193,11 @@ TEST(MapNodelet, MapsFromTheBagSavedAndBadInputDiagnosed) {
   ASSERT_GT(walls.size(), 500u);
   const double wall_share = nearSurfaceShare(world, walls, 0.3);
   EXPECT_GT(wall_share, 0.9) << "wall-height voxels off the world's surfaces";
+  // Negative control: the same voxels misplaced by 0.8 m fail the check.
+  std::vector<Eigen::Vector3d> shifted = walls;
+  for (auto& v : shifted) v += Eigen::Vector3d(0.8, 0.8, 0.0);
+  const double shifted_share = nearSurfaceShare(world, shifted, 0.3);
+  EXPECT_LT(shifted_share, 0.6) << "the surface check does not discriminate";
   EXPECT_GT(pts_share, 0.9) << "map points off the world's surfaces";
 
   // Grid: walls occupied, free where the robot drove.
@@ -218,10 +223,10 @@ TEST(MapNodelet, MapsFromTheBagSavedAndBadInputDiagnosed) {
   EXPECT_GE(free_on_path, on_path * 8 / 10) << "the robot's path is not free in the grid";
   const long inserted = key(l.keys, "inserted");
   std::printf("map_nodelet: %zu occupied voxels (%.1f %% within 0.3 m of a surface; %zu at wall height, "
-              "%.1f %%), %zu map points "
+              "%.1f %%; shifted by 0.8 m: %.1f %%), %zu map points "
               "(%.1f %% within 0.2 m), grid %ux%u: %d occupied %d free, path %d/%d free; "
               "%ld sweeps inserted, insert %s ms mean, %s ms max\n",
-              vox.size(), 100.0 * vox_share, walls.size(), 100.0 * wall_share, pts.size(), 100.0 * pts_share, g.info.width, g.info.height,
+              vox.size(), 100.0 * vox_share, walls.size(), 100.0 * wall_share, 100.0 * shifted_share, pts.size(), 100.0 * pts_share, g.info.width, g.info.height,
               occupied, freec, free_on_path, on_path, inserted, l.keys["insert_ms_mean"].c_str(),
               l.keys["insert_ms_max"].c_str());
   EXPECT_GE(inserted, 10);  // 60 sweeps, every 3rd
