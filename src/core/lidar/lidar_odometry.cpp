@@ -65,12 +65,31 @@ void LidarOdometry::reset() {
   map_.reset();
   map_needs_redeskew_ = false;
   init_scan_ = OrganizedScan();
+  init_imu_.clear();
   initialised_ = false;
   pose_ = Pose3::Identity();
   have_velocity_ = false;
   last_rel_ = Pose3::Identity();
   last_dt_ = 0.0;
   dropouts_ = 0;
+}
+
+bool LidarOdometry::deskewSweep(OrganizedScan* scan, const std::vector<ImuSample>* imu, const Pose3* motion,
+                                std::string* imu_why) const {
+  SweepMotion m;
+  bool done = false;
+  const Vec3 translation = motion != nullptr ? Vec3(motion->translation()) : Vec3::Zero();
+  if (imu != nullptr) {
+    std::string why;
+    done = SweepMotion::fromImu(*imu, scan->stamp, scan->duration, opt_.R_lidar_imu, translation, &m, &why);
+    if (!done && imu_why != nullptr) *imu_why = why;
+  }
+  if (!done && motion != nullptr) {
+    m = SweepMotion::constantVelocity(*motion, scan->duration);
+    done = true;
+  }
+  if (done) deskewToEnd(scan, m);
+  return done;
 }
 
 LidarResult LidarOdometry::invalid(LidarResult r, const std::string& why) {
@@ -141,25 +160,21 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
   }
 
   // --- deskew to the sweep end ------------------------------------------------------------
+  // The translation over the sweep is known only from a prediction or a velocity; the gyro
+  // alone gives the rotation. A sweep deskewed without it (the first two: no velocity yet) is
+  // kept raw so that it can be deskewed again once the first registration gives a velocity.
   const auto t1 = Clock::now();
-  bool deskewed = false;
+  const bool translation_known = prediction != nullptr ? have_guess : have_velocity_ && have_guess;
+  const bool keep_raw = opt_.deskew && scan.duration > 0.0 && !translation_known &&
+                        (!initialised_ || map_needs_redeskew_);
+  OrganizedScan raw;
+  if (keep_raw) raw = scan;
   if (opt_.deskew && scan.duration > 0.0) {
     const double frac = dt > 0.0 ? scan.duration / dt : 0.0;
     const Pose3 sweep_motion = have_guess ? scaleMotion(guess, frac) : Pose3::Identity();
-    SweepMotion m;
-    bool done = false;
-    if (imu != nullptr) {
-      std::string imu_why;
-      done = SweepMotion::fromImu(*imu, sweep.stamp, scan.duration, opt_.R_lidar_imu,
-                                  sweep_motion.translation(), &m, &imu_why);
-      if (!done) appendNote(&r.note, "IMU deskew refused (" + imu_why + "): constant velocity");
-    }
-    if (!done && have_guess) {
-      m = SweepMotion::constantVelocity(sweep_motion, scan.duration);
-      done = true;
-    }
-    if (done) deskewToEnd(&scan, m);
-    deskewed = done;
+    std::string imu_why;
+    deskewSweep(&scan, imu, have_guess ? &sweep_motion : nullptr, &imu_why);
+    if (!imu_why.empty()) appendNote(&r.note, "IMU deskew refused (" + imu_why + "): constant velocity");
   }
   r.timing.deskew_ms = msSince(t1);
 
@@ -177,8 +192,12 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
   if (!initialised_ || map_.empty()) {
     const auto t4 = Clock::now();
     if (!map_.addKeyframe(pose_, feats)) return invalid(r, "map initialisation refused the features");
-    map_needs_redeskew_ = opt_.deskew && !deskewed && scan.duration > 0.0;
-    if (map_needs_redeskew_) init_scan_ = scan;
+    map_needs_redeskew_ = keep_raw;
+    if (map_needs_redeskew_) {
+      init_scan_ = std::move(raw);
+      init_imu_.clear();
+      if (imu != nullptr) init_imu_ = *imu;
+    }
     r.timing.map_ms = msSince(t4);
     initialised_ = true;
     last_stamp_ = sweep.stamp;
@@ -196,26 +215,36 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
   const auto t3 = Clock::now();
   const Pose3 initial = pose_ * guess;
   r.registration = registerFeatures(feats, map_.map(), initial, opt_.registration);
-  if (r.registration.ok && map_needs_redeskew_ && !deskewed && dt > 0.0) {
-    // First velocity: deskew the first sweep and this one with it, rebuild, register again.
+  if (r.registration.ok && map_needs_redeskew_ && dt > 0.0) {
+    // First velocity: deskew the first sweep (and this one, if its translation was unknown)
+    // again with it, rebuild the map, register again.
     const Pose3 rel0 = pose_.inverse() * r.registration.T_target_source;
-    OrganizedScan first = init_scan_;
-    deskewToEnd(&first, SweepMotion::constantVelocity(scaleMotion(rel0, first.duration / dt), first.duration));
+    OrganizedScan first = std::move(init_scan_);
+    const Pose3 m0 = scaleMotion(rel0, first.duration / dt);
+    deskewSweep(&first, init_imu_.empty() ? nullptr : &init_imu_, &m0, nullptr);
     const FeatureSet f0 = extractFeatures(first, opt_.features);
     LocalMap rebuilt(opt_.map);
     if (rebuilt.addKeyframe(pose_, f0)) {
-      deskewToEnd(&scan, SweepMotion::constantVelocity(scaleMotion(rel0, scan.duration / dt), scan.duration));
-      FeatureSet f1 = extractFeatures(scan, opt_.features, &r.features);
+      FeatureStats fstats = r.features;
+      FeatureSet f1 = feats;
+      if (keep_raw) {
+        const Pose3 m1 = scaleMotion(rel0, raw.duration / dt);
+        deskewSweep(&raw, imu, &m1, nullptr);
+        f1 = extractFeatures(raw, opt_.features, &fstats);
+      }
       RegistrationResult again = registerFeatures(f1, rebuilt.map(), r.registration.T_target_source, opt_.registration);
       if (again.ok && static_cast<int>(f1.planes->size()) >= opt_.min_features) {
         map_ = rebuilt;
         r.registration = again;
+        r.features = fstats;
         feats = f1;
+        if (keep_raw) scan = std::move(raw);
         appendNote(&r.note, "first sweep re-deskewed with the first velocity");
       }
     }
     map_needs_redeskew_ = false;
     init_scan_ = OrganizedScan();
+    init_imu_.clear();
   }
   r.timing.registration_ms = msSince(t3);
   if (!r.registration.ok) return invalid(r, "registration failed: " + r.registration.reason);

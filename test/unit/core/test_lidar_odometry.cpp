@@ -206,3 +206,72 @@ TEST(LidarOdometrySequence, MovingSensorWithDistortionAndConstantVelocity) {
   EXPECT_LT(max_err, 0.05);
   EXPECT_GE(odo.localMap().keyframeCount(), 2u);
 }
+
+namespace {
+
+struct SequenceResult {
+  int valid = 0;
+  double max_err = 0.0;   ///< [m] position error of pose_odom against the truth
+  int imu_refused = 0;    ///< sweeps whose note says the IMU deskew was refused
+  int redeskewed = 0;     ///< sweeps whose note says the first sweep was re-deskewed
+};
+
+/// 20 sweeps at 1.2 m/s and 0.5 rad/s; @p gyro: 200 Hz gyro samples (LiDAR frame = IMU frame).
+SequenceResult runSequence(bool deskew, bool gyro) {
+  const auto world = dfs_test::roomWorld();
+  dfs_test::SensorModel s;
+  s.noise = 0.003;
+  const double v = 1.2, w = 0.5;
+  auto truth = [&](double t) { return dfs_test::makePose(-3.0 + v * t, -1.0, 0.0, w * t); };
+  LidarOdometryOptions o;
+  o.deskew = deskew;
+  LidarOdometry odo(o);
+  std::vector<ImuSample> imu;
+  SequenceResult out;
+  Pose3 first_end = Pose3::Identity();
+  for (int k = 0; k < 20; ++k) {
+    const double t0 = 0.1 * k;
+    s.seed = 40 + k;
+    const auto sw = dfs_test::simulateSweep(world, s, [&](double tau) { return truth(t0 + tau); }, t0);
+    while (imu.empty() || imu.back().t < t0 + 0.1 - 1e-9) {
+      ImuSample m;
+      m.t = imu.empty() ? t0 - 0.05 : imu.back().t + 0.005;
+      m.gyro = Vec3(0, 0, w);
+      m.accel = Vec3(0, 0, 9.81);
+      imu.push_back(m);
+    }
+    const LidarResult r = odo.process(sw, gyro ? &imu : nullptr);
+    if (r.note.find("IMU deskew refused") != std::string::npos) ++out.imu_refused;
+    if (r.note.find("re-deskewed") != std::string::npos) ++out.redeskewed;
+    const double t_end = t0 + 0.1 * 1799 / 1800;
+    if (k == 0) {
+      first_end = truth(t_end);
+      continue;
+    }
+    if (!r.valid) continue;
+    ++out.valid;
+    const Pose3 expect = first_end.inverse() * truth(t_end);
+    out.max_err = std::max(out.max_err, (expect.inverse() * r.pose_odom).translation().norm());
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(LidarOdometrySequence, GyroDeskewIncludingTheFirstSweepBeatsNoDeskew) {
+  const SequenceResult imu = runSequence(true, true);
+  const SequenceResult cv = runSequence(true, false);
+  const SequenceResult raw = runSequence(false, false);
+  std::printf("1.2 m/s, 0.5 rad/s: max position error gyro deskew %.4f m, constant velocity %.4f m, "
+              "no deskew %.4f m\n", imu.max_err, cv.max_err, raw.max_err);
+  EXPECT_EQ(imu.valid, 19);
+  EXPECT_EQ(cv.valid, 19);
+  EXPECT_EQ(imu.imu_refused, 0) << "the gyro covers every sweep: it must be used";
+  // The first sweep (mapped before any velocity) is deskewed again, translation included,
+  // with the gyro present as without it.
+  EXPECT_EQ(imu.redeskewed, 1);
+  EXPECT_EQ(cv.redeskewed, 1);
+  EXPECT_LT(imu.max_err, 0.03);
+  EXPECT_LT(cv.max_err, 0.03);
+  EXPECT_GT(raw.max_err, imu.max_err);
+}

@@ -94,6 +94,11 @@ class LidarOdometry {
 
  private:
   LidarResult invalid(LidarResult r, const std::string& why);
+  /// Deskews @p scan to its end: rotation from @p imu when it covers the sweep (else from
+  /// @p motion), translation from @p motion (T_start_end over the sweep; nullptr: none, and
+  /// without IMU no deskew). Returns whether it deskewed; @p imu_why: why the IMU was refused.
+  bool deskewSweep(OrganizedScan* scan, const std::vector<ImuSample>* imu, const Pose3* motion,
+                   std::string* imu_why) const;
   LidarOdometryOptions opt_;
   std::string options_error_;
   LocalMap map_;
@@ -105,10 +110,12 @@ class LidarOdometry {
   Pose3 last_rel_ = Pose3::Identity();
   double last_dt_ = 0.0;
   int dropouts_ = 0;
-  // The first sweep is mapped before any motion is known; it is kept to be deskewed and the
-  // map rebuilt once the first registration gives a velocity.
+  // The first sweep is mapped before its translation is known; it is kept raw (with the IMU
+  // samples that deskewed its rotation) to be deskewed again and the map rebuilt once the
+  // first registration gives a velocity.
   bool map_needs_redeskew_ = false;
   OrganizedScan init_scan_;
+  std::vector<ImuSample> init_imu_;
 };
 
 /**
