@@ -96,8 +96,11 @@ RgbdFrame Simulator::rgbdFrame(double t, double exposure_factor) {
   RgbdFrame f;
   f.stamp = t;
   const Pose3 T_wb = trajectory_->pose(t);
+  // The image sees the whole scene (as the stereo images do); only the depth is limited to
+  // [depth_min, depth_max] below. (Rendering with max_distance = 1.5 depth_max made every
+  // surface beyond it black in the image, with a false edge that moves with the camera.)
   camera_.render(*world_, T_wb * rig_.T_base_camera, t, scenario_.camera.exposure * exposure_factor, f.image,
-                 &f.depth, scenario_.camera.depth_max * 1.5);
+                 &f.depth);
   const CameraOptions& c = scenario_.camera;
   std::normal_distribution<float> N(0.f, 1.f);
   const float nan = std::numeric_limits<float>::quiet_NaN();
