@@ -1,8 +1,14 @@
 // Benchmark of the LiDAR front-end (not a test): median and p99 milliseconds per sweep for
 // synthetic 16-ring (VLP-16-like) and 32-ring (HDL-32-like) sweeps of 1800 columns, with the
 // breakdown, and the time of one scan-to-scan registration on the real KITTI HDL-64 scans.
+// Times are CPU time of the bench thread (the machine is shared). To compare runs made under
+// different load, every sweep is followed by a fixed reference workload (sorting and 3x3
+// eigen solves, a few ms) timed the same way: "ratio" is front-end CPU / reference CPU
+// (medians), which cancels a slower or busier core to first order. The load average is printed.
 // Usage: bench_lidar [sweeps=200]
 #include "dynamic_fusion_slam/core/lidar/lidar_odometry.h"
+
+#include <Eigen/Eigenvalues>
 
 #include "core/test_lidar_synthetic.h"
 #include "test_data.h"
@@ -13,6 +19,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
+#include <random>
+#include <string>
 #include <vector>
 
 using namespace dynamic_fusion_slam::core;
@@ -25,6 +34,33 @@ double threadCpuMs() {
   timespec ts;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+/// The fixed reference workload: returns its CPU time [ms] (a checksum keeps it alive).
+double referenceWorkload(double* sink) {
+  const double c0 = threadCpuMs();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> U(-1.f, 1.f);
+  std::vector<float> v(60000);
+  for (auto& x : v) x = U(rng);
+  std::sort(v.begin(), v.end());
+  double acc = v[v.size() / 3];
+  for (int k = 0; k < 3000; ++k) {
+    Mat3 A;
+    for (int i = 0; i < 9; ++i) A.data()[i] = U(rng);
+    Eigen::SelfAdjointEigenSolver<Mat3> es;
+    es.computeDirect(A * A.transpose());
+    acc += es.eigenvalues()(0);
+  }
+  *sink += acc;
+  return threadCpuMs() - c0;
+}
+
+std::string loadAverage() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
 }
 
 struct Stats {
@@ -61,8 +97,9 @@ void runSynthetic(int rings, double fov_min, double fov_max, int sweeps) {
     return dfs_test::makePose(-4.0 + 4.0 * std::sin(0.25 * t), -1.0 + 0.5 * std::sin(0.1 * t), 0.0,
                               0.4 * std::sin(0.3 * t));
   };
-  std::vector<double> pre, desk, feat, reg, map, total, cpu;
-  int valid = 0, iterations = 0;
+  std::vector<double> pre, desk, feat, reg, search, solve, map, total, cpu, ref;
+  int valid = 0, iterations = 0, searches = 0;
+  double sink = 0.0;
   Pose3 first = Pose3::Identity();
   double sq = 0;
   for (int k = 0; k < sweeps; ++k) {
@@ -72,6 +109,7 @@ void runSynthetic(int rings, double fov_min, double fov_max, int sweeps) {
     const double c0 = threadCpuMs();
     const LidarResult r = odo.process(sw);
     const double c1 = threadCpuMs();
+    ref.push_back(referenceWorkload(&sink));
     const double t_end = t0 + 0.1 * 1799 / 1800;
     if (k == 0) {
       first = truth(t_end);
@@ -83,12 +121,15 @@ void runSynthetic(int rings, double fov_min, double fov_max, int sweeps) {
     }
     ++valid;
     iterations += r.registration.iterations;
+    searches += r.registration.searches;
     const Pose3 expect = first.inverse() * truth(t_end);
     sq += (expect.inverse() * r.pose_odom).translation().squaredNorm();
     pre.push_back(r.timing.preprocess_ms);
     desk.push_back(r.timing.deskew_ms);
     feat.push_back(r.timing.features_ms);
     reg.push_back(r.timing.registration_ms);
+    search.push_back(r.registration.search_ms);
+    solve.push_back(r.registration.solve_ms);
     map.push_back(r.timing.map_ms);
     total.push_back(r.timing.total_ms);
     cpu.push_back(c1 - c0);
@@ -103,10 +144,17 @@ void runSynthetic(int rings, double fov_min, double fov_max, int sweeps) {
   line("deskew", desk);
   line("features", feat);
   line("registration", reg);
+  line(" - search", search);
+  line(" - solve", solve);
   line("map update", map);
   line("TOTAL/sweep", total);
   line("CPU/sweep", cpu);
-  std::printf("  %.2f outer iterations per registration on average\n", double(iterations) / std::max(1, valid));
+  line("reference", ref);
+  std::printf("  ratio CPU/sweep : reference = %.3f (medians); load average %s\n",
+              stats(cpu).median / std::max(1e-9, stats(ref).median), loadAverage().c_str());
+  std::printf("  %.2f outer iterations (%.2f correspondence searches) per registration on average\n",
+              double(iterations) / std::max(1, valid), double(searches) / std::max(1, valid));
+  if (sink == 42.0) std::printf(" \n");
 }
 
 void runKitti() {

@@ -94,7 +94,8 @@ FeatureSet extractFeatures(const OrganizedScan& scan, const FeatureOptions& opt,
     for (int i = 1; i + 1 < n; ++i) {
       if (state[i] == kBlocked) continue;
       const ScanPoint& p = ring[i];
-      const float lim2 = std::pow(static_cast<float>(opt.grazing_factor) * p.range * step, 2.f);
+      const float lim = static_cast<float>(opt.grazing_factor) * p.range * step;
+      const float lim2 = lim * lim;
       auto d2 = [](const ScanPoint& u, const ScanPoint& v) {
         return (u.x - v.x) * (u.x - v.x) + (u.y - v.y) * (u.y - v.y) + (u.z - v.z) * (u.z - v.z);
       };

@@ -51,6 +51,7 @@ bool organizeSweep(const LidarSweep& sweep, const PreprocessOptions& opt, Organi
   out->stamp = sweep.stamp;
   out->duration = 0.0;
   out->rings.assign(static_cast<std::size_t>(std::max(opt.num_rings, 1)), {});
+  for (auto& r : out->rings) r.reserve(sweep.points.size() / out->rings.size() + 16);
   auto fail = [&](const std::string& why) {
     if (reason) *reason = why;
     if (stats) *stats = st;
@@ -147,9 +148,10 @@ bool organizeSweep(const LidarSweep& sweep, const PreprocessOptions& opt, Organi
       << " out of range, " << st.out_of_fov << " outside the FOV, " << st.bad_ring << " bad ring)";
     return fail(s.str());
   }
+  auto by_time = [](const ScanPoint& a, const ScanPoint& b) { return a.time < b.time; };
   for (auto& ring : out->rings) {
-    std::stable_sort(ring.begin(), ring.end(),
-                     [](const ScanPoint& a, const ScanPoint& b) { return a.time < b.time; });
+    // Drivers deliver rings in firing order: sort only when they are not.
+    if (!std::is_sorted(ring.begin(), ring.end(), by_time)) std::stable_sort(ring.begin(), ring.end(), by_time);
   }
   if (stats) *stats = st;
   return true;

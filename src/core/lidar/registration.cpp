@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 #include <ceres/manifold.h>
 
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -16,36 +17,82 @@ namespace lidar {
 
 namespace {
 
-/// Signed point-to-plane distance n.(R p + t) + d.
-struct PlaneResidual {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// R(q) p for the stored quaternion q = (x, y, z, w) (Eigen's order) and its 3x4 Jacobian
+/// with respect to (x, y, z, w): R(q) p = p + 2 w (v x p) + 2 v x (v x p), v = (x, y, z),
+/// the polynomial Eigen evaluates (so the derivative is exact for the ambient parameters that
+/// Ceres' EigenQuaternionManifold then projects onto its tangent space).
+inline void rotateWithJacobian(const double* q, const Vec3& p, Vec3* Rp, Eigen::Matrix<double, 3, 4>* J) {
+  const Vec3 v(q[0], q[1], q[2]);
+  const double w = q[3];
+  const Vec3 vxp = v.cross(p);
+  *Rp = p + 2.0 * w * vxp + 2.0 * v.cross(vxp);
+  if (J == nullptr) return;
+  const double vp = v.dot(p);
+  J->leftCols<3>() = -2.0 * w * skew(p) + 2.0 * (vp * Mat3::Identity() + v * p.transpose() - 2.0 * p * v.transpose());
+  J->col(3) = 2.0 * vxp;
+}
+
+/// Signed point-to-plane distance n.(R p + t) + d, analytic Jacobians (4 quaternion, 3 t).
+class PlaneResidual : public ceres::SizedCostFunction<1, 4, 3> {
+ public:
   PlaneResidual(const Vec3& p, const Vec3& n, double d) : p_(p), n_(n), d_(d) {}
-  template <typename T>
-  bool operator()(const T* q, const T* t, T* r) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> Q(q);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> tt(t);
-    const Eigen::Matrix<T, 3, 1> w = Q * p_.cast<T>() + tt;
-    r[0] = n_.cast<T>().dot(w) + T(d_);
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    Vec3 Rp;
+    Eigen::Matrix<double, 3, 4> dq;
+    const bool want_q = J != nullptr && J[0] != nullptr;
+    rotateWithJacobian(x[0], p_, &Rp, want_q ? &dq : nullptr);
+    r[0] = n_.dot(Rp + Vec3(x[1][0], x[1][1], x[1][2])) + d_;
+    if (J == nullptr) return true;
+    if (want_q) {
+      Eigen::Map<Eigen::Matrix<double, 1, 4>> Jq(J[0]);
+      Jq = n_.transpose() * dq;
+    }
+    if (J[1] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 1, 3>> Jt(J[1]);
+      Jt = n_.transpose();
+    }
     return true;
   }
+
+ private:
   Vec3 p_, n_;
   double d_;
 };
 
-/// Point-to-line distance as the 3-vector (R p + t - a) x u.
-struct LineResidual {
-  LineResidual(const Vec3& p, const Vec3& a, const Vec3& u) : p_(p), a_(a), u_(u) {}
-  template <typename T>
-  bool operator()(const T* q, const T* t, T* r) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> Q(q);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> tt(t);
-    const Eigen::Matrix<T, 3, 1> w = Q * p_.cast<T>() + tt - a_.cast<T>();
-    const Eigen::Matrix<T, 3, 1> c = w.cross(u_.cast<T>());
-    r[0] = c(0);
-    r[1] = c(1);
-    r[2] = c(2);
+/// Point-to-line distance as the 3-vector (R p + t - a) x u, analytic Jacobians.
+class LineResidual : public ceres::SizedCostFunction<3, 4, 3> {
+ public:
+  LineResidual(const Vec3& p, const Vec3& a, const Vec3& u) : p_(p), a_(a), u_(u), neg_ux_(-skew(u)) {}
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    Vec3 Rp;
+    Eigen::Matrix<double, 3, 4> dq;
+    const bool want_q = J != nullptr && J[0] != nullptr;
+    rotateWithJacobian(x[0], p_, &Rp, want_q ? &dq : nullptr);
+    const Vec3 w = Rp + Vec3(x[1][0], x[1][1], x[1][2]) - a_;
+    Eigen::Map<Vec3> res(r);
+    res = w.cross(u_);  // = -[u]x w
+    if (J == nullptr) return true;
+    using RowMajor34 = Eigen::Matrix<double, 3, 4, Eigen::RowMajor>;
+    using RowMajor33 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+    if (want_q) {
+      Eigen::Map<RowMajor34> Jq(J[0]);
+      Jq = neg_ux_ * dq;
+    }
+    if (J[1] != nullptr) {
+      Eigen::Map<RowMajor33> Jt(J[1]);
+      Jt = neg_ux_;
+    }
     return true;
   }
+
+ private:
   Vec3 p_, a_, u_;
+  Mat3 neg_ux_;
 };
 
 struct Correspondence {
@@ -214,7 +261,10 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
     const bool reuse = it > 0 && f >= 1.0 && searched_at_final && since.translation().norm() < opt.reuse_translation &&
                        logSO3(since.linear()).norm() < opt.reuse_rotation;
     if (!reuse) {
+      const auto ts = Clock::now();
       findCorrespondences(source, target, T, opt, gate, res_gate, &cs, &ne, &np);
+      res.search_ms += msSince(ts);
+      ++res.searches;
       res.edge_correspondences = ne;
       res.plane_correspondences = np;
       T_searched = T;
@@ -228,6 +278,7 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
       res.T_target_source = initial;
       return res;
     }
+    const auto tsolve = Clock::now();
     Eigen::Quaterniond q(T.linear());
     q.normalize();
     double qv[4] = {q.x(), q.y(), q.z(), q.w()};
@@ -239,17 +290,14 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
     problem.AddParameterBlock(tv, 3);
     for (const auto& c : cs) {
       if (c.plane) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlaneResidual, 1, 4, 3>(
-                                     new PlaneResidual(c.p, c.n_or_u, c.d)),
-                                 loss.get(), qv, tv);
+        problem.AddResidualBlock(new PlaneResidual(c.p, c.n_or_u, c.d), loss.get(), qv, tv);
       } else {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LineResidual, 3, 4, 3>(
-                                     new LineResidual(c.p, c.a, c.n_or_u)),
-                                 loss.get(), qv, tv);
+        problem.AddResidualBlock(new LineResidual(c.p, c.a, c.n_or_u), loss.get(), qv, tv);
       }
     }
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
+    res.solve_ms += msSince(tsolve);
     Pose3 Tn = Pose3::Identity();
     Tn.linear() = Eigen::Quaterniond(qv[3], qv[0], qv[1], qv[2]).normalized().toRotationMatrix();
     Tn.translation() = Vec3(tv[0], tv[1], tv[2]);

@@ -68,6 +68,9 @@ struct RegistrationResult {
   double inlier_ratio = 0.0;          ///< inliers / source features
   double residual_rms = 0.0;          ///< [m] RMS point-to-feature distance of correspondences
   int iterations = 0;                 ///< outer iterations run
+  int searches = 0;                   ///< outer iterations that re-found the correspondences
+  double search_ms = 0.0;             ///< [ms] wall time in the correspondence search (kd-tree + fits)
+  double solve_ms = 0.0;              ///< [ms] wall time in the solver (problem set-up + Ceres)
 };
 
 /**
