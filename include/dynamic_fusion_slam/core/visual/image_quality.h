@@ -30,7 +30,13 @@ constexpr double kMaxIlluminationChange = 40.0;
 /// Variance of the Laplacian below which the image is "blurred" (computed at <= 640 px width).
 constexpr double kMinBlurVariance = 30.0;
 /// Share of saturated pixels (>= kSaturatedLevel) above which the image has glare.
-constexpr double kMaxSaturatedShare = 0.25;
+/// Measured on the simulator's views of the three scenarios: clean frames saturate at most
+/// ~3 % (indoor_hall's lamps and shiny racks; 0 % outdoors and in the corridor); the scenario
+/// glare of strength 0.8 saturates 21-30 % (27 % and more in indoor_hall_faults' window),
+/// strength 1.0 29-35 %, strength 0.5 5-9 % (a veil rather than a flare). 0.15 flags every
+/// glare of strength >= 0.8 with a 1.4x margin and stays ~5x above clean frames. (It was
+/// 0.25, which missed the 0.8 glare of indoor_hall_faults.yaml.)
+constexpr double kMaxSaturatedShare = 0.15;
 /// Share of grid cells holding a tracked feature below which coverage is too poor.
 constexpr double kMinFeatureCoverage = 0.3;
 /// Pixel value counted as saturated / as black.
