@@ -71,6 +71,8 @@ std::string SlidingWindowOptions::validate() const {
     }
   }
   if (!(conservative_bias_hold >= 1.0)) why << "conservative_bias_hold must be >= 1; ";
+  if (!(chain_span >= 0.0)) why << "chain_span must be >= 0; ";
+  if (covariance_every < 1) why << "covariance_every must be >= 1; ";
   return why.str();
 }
 
@@ -102,6 +104,55 @@ struct SlidingWindowEstimator::Impl {
   int imu_count = 0;
   FusionMode mode = FusionMode::Normal;
   bool reanchor_pending = false;
+  int solves = 0;
+  /// Per chained sensor: anchor stamp, composed pose anchor -> last, last stamp.
+  struct Chain {
+    double anchor = 0.0;
+    double last = -kInf;
+    Pose3 pose = Pose3::Identity();
+    int links = 0;
+  };
+  std::map<std::string, Chain> chains;
+
+  bool chained(const SensorMeasurement& m) const {
+    return options.chain_span > 0.0 && !m.absolute &&
+           (m.kind == SensorKind::Lidar || m.kind == SensorKind::Stereo ||
+            m.kind == SensorKind::Rgbd);
+  }
+
+  /// Extends the sensor's chain with @p m; returns the chained measurement.
+  SensorMeasurement extendChain(const SensorMeasurement& m) {
+    Chain& c = chains[m.sensor_id];
+    Pose3 anchor_pose;
+    const bool continues = std::abs(m.t_start - c.last) <= options.node_merge_tolerance &&
+                           graph.poseAt(c.anchor, &anchor_pose);
+    if (!continues) {
+      c.anchor = m.t_start;
+      c.pose = Pose3::Identity();
+      c.links = 0;
+    }
+    c.pose = c.pose * m.pose;
+    c.pose.linear() = Eigen::Quaterniond(c.pose.linear()).normalized().toRotationMatrix();
+    c.last = m.t_end;
+    ++c.links;
+    SensorMeasurement z = m;
+    z.t_start = c.anchor;
+    z.pose = c.pose;
+    if (c.links > 1) z.covariance = 2.0 * m.covariance;
+    return z;
+  }
+
+  /// Re-anchors at @p t_end after chain_span, or at once when the step was refused (the
+  /// front-end's pose there is suspect; the node's fused pose is not).
+  void closeChain(const std::string& id, double t_end, bool refused) {
+    auto it = chains.find(id);
+    if (it == chains.end()) return;
+    if (refused || t_end - it->second.anchor >= options.chain_span) {
+      it->second.anchor = t_end;
+      it->second.pose = Pose3::Identity();
+      it->second.links = 0;
+    }
+  }
 
   // --- helpers ---------------------------------------------------------------------------
   SensorStatus& statusOf(const std::string& id, SensorKind kind) {
@@ -201,7 +252,8 @@ struct SlidingWindowEstimator::Impl {
   }
 
   /// Per-sensor judgement and (when accepted) the factor. Returns whether it was fused.
-  bool fuse(const SensorMeasurement& m, double ta, double tb, std::string* why) {
+  bool fuse(const SensorMeasurement& m, double ta, double tb, std::string* why,
+            const SensorMeasurement* chain = nullptr) {
     Pose3 Ta = Pose3::Identity();
     if (!m.absolute && !graph.poseAt(ta, &Ta)) {
       if (why) *why = m.sensor_id + " measurement refused: start outside the window history";
@@ -234,16 +286,24 @@ struct SlidingWindowEstimator::Impl {
       if (why) *why = m.sensor_id + " measurement refused: " + (r.gated ? "innovation gate" : "not fusable");
       return false;
     }
-    Mat6 cov = m.covariance * r.covariance_scale;
+    double scale = r.covariance_scale;
     if (reanchor_pending && options.adaptive.enable_fault_tolerance) {
-      const Mat6 S = Sigma - m.covariance + cov;
+      // Leaving conservative mode: the correction is limited to reanchor_sigma.
+      const Mat6 S = Sigma - m.covariance + m.covariance * scale;
       const double d = std::sqrt(std::max(mahalanobisSquared(nu, S), 0.0));
       const double k = options.adaptive.reanchor_sigma;
-      if (std::isfinite(d) && d > k) cov *= sq(d / k);
+      if (std::isfinite(d) && d > k) scale *= sq(d / k);
       reanchor_pending = false;
     }
-    const bool ok = m.absolute ? graph.addAbsolute(m.sensor_id, tb, m.pose, cov)
-                               : graph.addRelative(m.sensor_id, ta, tb, m.pose, cov);
+    const Mat6 cov = m.covariance * scale;
+    bool ok;
+    if (m.absolute) {
+      ok = graph.addAbsolute(m.sensor_id, tb, m.pose, cov);
+    } else if (chain && chain->t_start < ta - options.node_merge_tolerance) {
+      ok = graph.addRelative(m.sensor_id, chain->t_start, tb, chain->pose, chain->covariance * scale);
+    } else {
+      ok = graph.addRelative(m.sensor_id, ta, tb, m.pose, cov);
+    }
     if (ok) ++st.accepted;
     return ok;
   }
@@ -303,11 +363,25 @@ struct SlidingWindowEstimator::Impl {
     mode = assessment.decideMode(observability);
     if (before == FusionMode::Conservative && mode != FusionMode::Conservative) reanchor_pending = true;
     const std::map<std::string, double> w = weights();
+    using Clock = std::chrono::steady_clock;
+    const auto ms = [](Clock::time_point a, Clock::time_point b) {
+      return std::chrono::duration<double, std::milli>(b - a).count();
+    };
+    const auto c0 = Clock::now();
     const SolveSummary s = graph.solve(w);
+    const auto c1 = Clock::now();
     graph.marginaliseExcess(w);
-    graph.computeCovariances(w);
+    const auto c2 = Clock::now();
+    if (++solves % std::max(options.covariance_every, 1) == 1 || options.covariance_every <= 1 ||
+        !graph.newest()->has_cov) {
+      graph.computeCovariances(w);
+    }
+    const auto c3 = Clock::now();
     updateOutput();
     SolveRecord rec;
+    rec.solve_ms = ms(c0, c1);
+    rec.marginalise_ms = ms(c1, c2);
+    rec.covariance_ms = ms(c2, c3);
     rec.t = t;
     rec.sensor_id = sensor;
     rec.wait_s = wait;
@@ -335,7 +409,14 @@ struct SlidingWindowEstimator::Impl {
       ++statusOf(m.sensor_id, m.kind).rejected;
       return false;
     }
-    const bool ok = fuse(m, ta, m.t_end, why);
+    bool ok;
+    if (chained(m)) {
+      const SensorMeasurement chain = extendChain(m);
+      ok = fuse(m, ta, m.t_end, why, &chain);
+      closeChain(m.sensor_id, m.t_end, !ok);
+    } else {
+      ok = fuse(m, ta, m.t_end, why);
+    }
     solveAndSlide(m.sensor_id, m.t_end, wait, ok, t0);
     return ok;
   }

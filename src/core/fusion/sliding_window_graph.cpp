@@ -359,6 +359,10 @@ SolveSummary SlidingWindowGraph::solve(const std::map<std::string, double>& weig
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
+  // The window starts next to its optimum (the previous solve plus one prediction): stop
+  // once the cost changes by less than 1e-5 relatively.
+  so.function_tolerance = 1e-5;
+  so.parameter_tolerance = 1e-7;
   ceres::Solver::Summary summary;
   ceres::Solve(so, P->problem.get(), &summary);
   out.iterations = static_cast<int>(summary.iterations.size());

@@ -24,6 +24,10 @@
  * triggers one solve with the time budget of the options; state() is the newest node
  * propagated with the IMU samples after it (IMU rate).
  *
+ * LiDAR, stereo and RGB-D increments are chained (see chain_span): the factor spans from the
+ * chain's anchor node (in the window, or marginalised: then a constant anchor) to the current
+ * node.
+ *
  * Conservative mode (the sensors left cannot observe the translation): new node pairs get the
  * velocity-decay prior on the unobserved directions and a stiffer bias random walk (bias
  * hold); on leaving it, the first fused measurement's covariance is scaled so that its
@@ -77,6 +81,18 @@ struct SlidingWindowOptions {
   double conservative_bias_hold = 100.0;
   /// Inflate the IMU factors by (measured / nominal white noise)^2 of the IMU filter.
   bool adapt_imu_noise = true;
+  /**
+   * Map- and keyframe-based front-ends (LiDAR scan-to-local-map, visual odometry against a
+   * keyframe) report increments T_prev^-1 T_cur of their own drift-free local poses. Their
+   * consecutive increments are recomposed into one measurement from an anchor (the first
+   * stamp of the chain) to the current stamp, re-anchored every chain_span seconds, so the
+   * graph keeps the front-end's freedom from drift instead of random-walking its increments;
+   * the chain's covariance is twice the step's (the errors of its two ends). The gate, the
+   * scores and the health still judge each step. 0 disables (every increment is fused alone).
+   */
+  double chain_span = 2.0;             ///< [s]
+  /// Solves between two marginal-covariance updates (>= 1).
+  int covariance_every = 5;
   std::string validate() const;  ///< empty when valid
 };
 
@@ -84,7 +100,10 @@ struct SlidingWindowOptions {
 struct SolveRecord {
   double t = 0.0;            ///< measurement t_end [s]
   std::string sensor_id;
-  double compute_ms = 0.0;   ///< wall time of assessment + solve (+ covariance)
+  double compute_ms = 0.0;   ///< wall time of assessment + solve + marginalisation + covariance
+  double solve_ms = 0.0;     ///< of which the Ceres solve
+  double marginalise_ms = 0.0;
+  double covariance_ms = 0.0;
   double wait_s = 0.0;       ///< input time the measurement waited for the IMU [s]
   int iterations = 0;
   int nodes = 0;

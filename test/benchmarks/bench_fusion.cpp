@@ -1,0 +1,266 @@
+// Adaptive fusion against static fusion and the single modalities, on identical inputs, on
+// the simulated scenarios with their fault schedules (the paper's accuracy and recovery
+// claims), plus the fusion latency per frame.
+//
+// Each scenario is simulated once (IMU, LiDAR 16 rings, stereo, wheels) through the real
+// front-ends; the estimator inputs are recorded and replayed into every configuration, so the
+// configurations see exactly the same measurements. Every estimate starts from the true
+// initial state and is evaluated against the ground truth at 20 Hz (the camera rate: recovery
+// is counted in camera frames) with SE(3) alignment.
+//
+//   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b,...]
+// Prints one table per scenario and a summary with the ratios against the baselines.
+#include "dynamic_fusion_slam/core/eval/evaluator.h"
+#include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
+#include "dynamic_fusion_slam/core/fusion/graph_factors.h"
+#include "dynamic_fusion_slam/core/fusion/input_checks.h"
+#include "dynamic_fusion_slam/core/pipeline/sim_stream.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace dfs = dynamic_fusion_slam;
+using namespace dfs::core;
+
+namespace {
+
+struct Config {
+  std::string name;
+  EstimatorOptions options;
+};
+
+std::vector<Config> makeConfigs(const sim::ScenarioOptions& so) {
+  SlidingWindowOptions base;
+  base.imu = simImuNoise(so.imu);
+  std::vector<Config> c;
+  const auto add = [&c](const std::string& name, const SlidingWindowOptions& sw) {
+    Config k;
+    k.name = name;
+    k.options.name = "sliding_window";
+    k.options.sliding_window = sw;
+    c.push_back(k);
+  };
+  add("adaptive", base);
+  SlidingWindowOptions s = base;
+  s.adaptive = s.adaptive.staticFusion();
+  add("static", s);
+  for (const char* id : {"lidar", "stereo", "wheel_odom"}) {
+    SlidingWindowOptions one = s;
+    one.use_imu = false;
+    one.sensors = {id};
+    add(std::string(id) + "_only", one);
+  }
+  SlidingWindowOptions imu = s;
+  imu.sensors = {"none"};
+  add("imu_only", imu);
+  return c;
+}
+
+struct Row {
+  std::string name;
+  double ate = NAN;
+  double tracking = NAN;
+  int recovered = 0, faults = 0, worst_recovery = -1;
+  double mean_recovery = NAN;
+  double median_ms = NAN, p99_ms = NAN, mean_ms = NAN;
+  double replay_s = 0.0;
+  double solve_ms = NAN, marg_ms = NAN, cov_ms = NAN, iterations = NAN, nodes = NAN;
+  std::string error;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const std::size_t j = std::min(i + 1, v.size() - 1);
+  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
+}
+
+Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const NavState& init,
+              const Trajectory& gt, const std::vector<eval::FaultWindow>& faults) {
+  Row row;
+  row.name = cfg.name;
+  auto est = makeEstimator(cfg.options);
+  if (!est) {
+    row.error = "estimator options invalid: " + cfg.options.validate();
+    return row;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const ReplayResult r = replayInputs(inputs, *est, &init, 0.05);
+  row.replay_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  eval::EvaluationOptions eo;
+  eo.association.max_dt = 0.02;
+  eo.gap_threshold = 0.5;
+  const eval::EvaluationReport rep = eval::evaluate(gt, r.trajectory, faults, nullptr, eo);
+  if (!rep.ok) {
+    row.error = rep.error;
+    return row;
+  }
+  row.ate = rep.ate.translation.rmse;
+  row.tracking = rep.tracking.rate;
+  double sum = 0.0;
+  for (const auto& f : rep.faults) {
+    ++row.faults;
+    if (f.recovery.ok && f.recovery.recovery_frames >= 0) {
+      ++row.recovered;
+      sum += f.recovery.recovery_frames;
+      row.worst_recovery = std::max(row.worst_recovery, f.recovery.recovery_frames);
+    }
+  }
+  if (row.recovered > 0) row.mean_recovery = sum / row.recovered;
+  if (const auto* sw = dynamic_cast<const SlidingWindowEstimator*>(est.get())) {
+    std::vector<double> ms;
+    for (const auto& rec : sw->solveRecords()) ms.push_back(rec.compute_ms);
+    row.median_ms = percentile(ms, 0.5);
+    row.p99_ms = percentile(ms, 0.99);
+    double s = 0.0;
+    for (double v : ms) s += v;
+    row.mean_ms = ms.empty() ? NAN : s / ms.size();
+    double a = 0, b = 0, c = 0, it = 0, n = 0;
+    for (const auto& rec : sw->solveRecords()) {
+      a += rec.solve_ms;
+      b += rec.marginalise_ms;
+      c += rec.covariance_ms;
+      it += rec.iterations;
+      n += rec.nodes;
+    }
+    const double k = std::max<double>(1.0, sw->solveRecords().size());
+    row.solve_ms = a / k;
+    row.marg_ms = b / k;
+    row.cov_ms = c / k;
+    row.iterations = it / k;
+    row.nodes = n / k;
+  }
+  return row;
+}
+
+/// Each sensor's measurements against the truth: RMS translation / rotation error and the
+/// normalised estimation error squared per dimension (1 for an honest covariance).
+void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory& gt) {
+  const auto at = [&gt](double t) {
+    auto it = std::lower_bound(gt.begin(), gt.end(), t,
+                               [](const StampedPose& p, double x) { return p.t < x; });
+    if (it == gt.end()) return gt.back();
+    if (it != gt.begin() && std::abs((it - 1)->t - t) < std::abs(it->t - t)) --it;
+    return *it;
+  };
+  struct Acc { int n = 0; double et = 0, er = 0, nees = 0, st = 0; };
+  std::map<std::string, Acc> acc;
+  for (const auto& in : inputs) {
+    if (in.imu || !in.measurement.valid || in.measurement.absolute) continue;
+    const SensorMeasurement& m = in.measurement;
+    const StampedPose a = at(m.t_start), b = at(m.t_end);
+    if (std::abs(a.t - m.t_start) > 0.006 || std::abs(b.t - m.t_end) > 0.006) continue;
+    const Vec6 e = relativePoseError(m.pose, a.pose, b.pose);
+    Acc& x = acc[m.sensor_id];
+    ++x.n;
+    x.et += e.head<3>().squaredNorm();
+    x.er += e.tail<3>().squaredNorm();
+    if (isValidCovariance(m.covariance)) x.nees += e.dot(m.covariance.ldlt().solve(e)) / 6.0;
+    x.st += m.covariance.topLeftCorner<3, 3>().trace();
+  }
+  for (const auto& kv : acc) {
+    const Acc& x = kv.second;
+    std::printf("  %-11s %5d meas: rms error %.4f m %.3f deg, stated sigma %.4f m, NEES/dof %.2f\n",
+                kv.first.c_str(), x.n, std::sqrt(x.et / x.n), std::sqrt(x.er / x.n) * 180 / M_PI,
+                std::sqrt(x.st / x.n), x.nees / x.n);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double duration = 60.0;
+  std::vector<std::string> scenarios;
+  std::vector<std::string> only;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--duration" && i + 1 < argc) {
+      duration = std::atof(argv[++i]);
+    } else if (a == "--scenario" && i + 1 < argc) {
+      scenarios.push_back(argv[++i]);
+    } else if (a == "--configs" && i + 1 < argc) {
+      std::stringstream ss(argv[++i]);
+      std::string item;
+      while (std::getline(ss, item, ',')) only.push_back(item);
+    } else {
+      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b]\n");
+      return 2;
+    }
+  }
+  if (scenarios.empty()) {
+    for (const char* s : {"indoor_hall_faults", "outdoor_park_faults", "corridor_faults"}) {
+      scenarios.push_back(std::string(DFS_SOURCE_DIR) + "/scenarios/" + s + ".yaml");
+    }
+  }
+  std::map<std::string, std::vector<Row>> all;
+  for (const auto& file : scenarios) {
+    sim::ScenarioOptions so = sim::loadScenario(file);
+    so.duration = std::min(so.duration, duration);
+    so.camera.mode = sim::CameraMode::Stereo;
+    sim::Simulator simulator(so);
+    std::vector<RecordedInput> inputs;
+    Pipeline recorder(std::make_unique<RecordingEstimator>(&inputs));
+    SimFrontEnds fe;
+    const std::string err = configureSimFrontEnds(recorder, simulator, fe);
+    if (!err.empty()) {
+      std::fprintf(stderr, "%s: %s\n", so.name.c_str(), err.c_str());
+      return 1;
+    }
+    SimStreamSink sink(recorder, simulator.rig(), fe);
+    const auto t0 = std::chrono::steady_clock::now();
+    simulator.run(sink);
+    const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> frontend_ms;
+    for (const auto& l : recorder.latencies()) frontend_ms.push_back(l.milliseconds);
+    const std::vector<eval::FaultWindow> faults = simFaultWindows(so);
+    std::printf("\n== %s: %.0f s, %zu inputs (%ld lidar sweeps / %ld valid, %ld camera frames / "
+                "%ld valid), simulated + front-ends in %.1f s; front-end ms median %.1f p99 %.1f\n",
+                so.name.c_str(), so.duration, inputs.size(), recorder.lidarSweeps(),
+                recorder.lidarValid(), recorder.visualFrames(), recorder.visualValid(), sim_s,
+                percentile(frontend_ms, 0.5), percentile(frontend_ms, 0.99));
+    printConsistency(inputs, sink.ground_truth);
+    std::printf("faults:");
+    for (const auto& f : so.faults) std::printf(" %s/%s %.0f-%.0f", sim::faultKindName(f.kind), f.sensor.c_str(), f.start, f.end);
+    std::printf("\n%-12s %9s %9s %11s %9s %9s %9s %9s %8s\n", "config", "ATE[m]", "tracking",
+                "recovered", "mean_rec", "worst", "med_ms", "p99_ms", "replay_s");
+    const NavState init = sink.ground_truth_states.front();
+    for (const Config& c : makeConfigs(so)) {
+      if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
+      const Row r = runConfig(c, inputs, init, sink.ground_truth, faults);
+      all[so.name].push_back(r);
+      if (!r.error.empty()) {
+        std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
+        continue;
+      }
+      std::printf("%-12s %9.3f %9.3f %6d/%-4d %9.1f %9d %9.2f %9.2f %8.1f\n", r.name.c_str(), r.ate,
+                  r.tracking, r.recovered, r.faults, r.mean_recovery, r.worst_recovery, r.median_ms,
+                  r.p99_ms, r.replay_s);
+      std::printf("%-12s   mean per solve: %.2f ms total = solve %.2f + marginalise %.2f + covariance %.2f; %.1f iterations, %.1f nodes\n",
+                  "", r.mean_ms, r.solve_ms, r.marg_ms, r.cov_ms, r.iterations, r.nodes);
+    }
+    std::fflush(stdout);
+  }
+  std::printf("\n== summary: ATE reduction of adaptive fusion (1 - adaptive / baseline)\n");
+  for (const auto& kv : all) {
+    const Row* adaptive = nullptr;
+    for (const auto& r : kv.second)
+      if (r.name == "adaptive") adaptive = &r;
+    if (!adaptive || !std::isfinite(adaptive->ate)) continue;
+    std::printf("%-22s", kv.first.c_str());
+    for (const auto& r : kv.second) {
+      if (r.name == "adaptive" || !std::isfinite(r.ate)) continue;
+      std::printf(" vs %s %+.0f%%", r.name.c_str(), 100.0 * (1.0 - adaptive->ate / r.ate));
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
