@@ -1,7 +1,8 @@
 // Benchmark of the maps (not a test): thread-CPU milliseconds per inserted sweep (median,
 // p99) of core::mapping::Mapper on the simulated indoor_hall's 16-ring, 1800-column LiDAR
 // sweeps placed with the exact ground truth, split into OctoMap / point map / grid, for the
-// launch defaults (OctoMap 0.15 m, 30 m range) and a finer 0.10 m OctoMap; plus the map sizes.
+// launch defaults (OctoMap 0.15 m, 30 m range) with and without lazy_eval, and a finer 0.10 m
+// OctoMap; plus the map sizes.
 // Usage: bench_mapping [sweeps=40]
 #include "dynamic_fusion_slam/core/mapping/mapper.h"
 #include "dynamic_fusion_slam/core/sim/scenario.h"
@@ -30,13 +31,14 @@ void report(const char* name, std::vector<double> v) {
   std::printf("  %-10s median %7.1f ms  p99 %7.1f ms\n", name, med, p99);
 }
 
-void run(double resolution, int sweeps) {
+void run(double resolution, bool lazy, int sweeps) {
   sim::ScenarioOptions sc = sim::loadScenario(DFS_SOURCE_DIR "/scenarios/indoor_hall.yaml");
   sc.duration = 0.1 * sweeps + 1.0;
   sim::Simulator simulator(sc);
   mapping::MapperOptions mo;
   mo.insert_every_n = 1;
   mo.octomap.resolution = resolution;
+  mo.octomap.lazy_eval = lazy;
   mapping::OctomapBuilder octo(mo.octomap);
   mapping::PointMap points(mo.points);
   mapping::OccupancyGrid2D grid(mo.grid);
@@ -68,7 +70,8 @@ void run(double resolution, int sweeps) {
     t_grid.push_back(c4 - c3);
     t_all.push_back(c4 - c0);
   }
-  std::printf("OctoMap %.2f m, %d sweeps of %.0f points (indoor_hall, ground-truth poses):\n", resolution, sweeps,
+  std::printf("OctoMap %.2f m%s, %d sweeps of %.0f points (indoor_hall, ground-truth poses):\n", resolution,
+              lazy ? " lazy_eval" : "", sweeps,
               static_cast<double>(n_points) / sweeps);
   report("octomap", t_oct);
   report("points", t_pts);
@@ -83,7 +86,8 @@ void run(double resolution, int sweeps) {
 
 int main(int argc, char** argv) {
   const int sweeps = argc > 1 ? std::max(5, std::atoi(argv[1])) : 40;
-  run(0.15, sweeps);
-  run(0.10, sweeps);
+  run(0.15, false, sweeps);
+  run(0.15, true, sweeps);
+  run(0.10, false, sweeps);
   return 0;
 }

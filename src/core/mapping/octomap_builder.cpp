@@ -71,10 +71,12 @@ OctomapInsertStats OctomapBuilder::insert(const MapScan& scan) {
   }
   st.used = cloud.size();
   if (cloud.size() == 0) return st;
-  // Lazy evaluation: the leaves are updated per ray, the inner nodes once per sweep.
   tree_->insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), options_.max_range,
-                          /*lazy_eval=*/true, options_.discretize);
-  tree_->updateInnerOccupancy();
+                          options_.lazy_eval, options_.discretize);
+  if (options_.lazy_eval) {
+    tree_->updateInnerOccupancy();
+    tree_->prune();
+  }
   st.inserted = true;
   ++scans_;
   return st;

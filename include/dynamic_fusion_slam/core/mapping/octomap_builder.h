@@ -39,6 +39,9 @@ struct OctomapOptions {
   double clamping_max = 0.97;     ///< upper clamping probability, in (prob_hit, 1)
   double occupancy_threshold = 0.5;  ///< a voxel above this probability is occupied
   bool discretize = true;         ///< one ray per end voxel (octomap's discretize; faster)
+  /// Octomap's lazy_eval: inner nodes updated (and the tree pruned) once per sweep instead of
+  /// per ray (see bench_mapping for which is faster on a given machine).
+  bool lazy_eval = false;
   /// Height filter (map frame z): when on, returns outside [min_z, max_z] are dropped before
   /// insertion (e.g. to keep the floor or the ceiling out of the map). Off by default.
   bool height_filter = false;
