@@ -18,7 +18,8 @@
   <arg name="use_sim_time" default="$(eval arg('bag') != '')"/>
   <arg name="bag_rate" default="1.0"/>
   <arg name="rviz" default="false"/>
-  <arg name="estimator" default="dead_reckoning"/>
+  <arg name="estimator" default="sliding_window"/>  <!-- or dead_reckoning -->
+  <arg name="static_fusion" default="false"/>        <!-- every adaptive mechanism off -->
   <arg name="dead_reckoning_source" default="imu_odometry"/>
   <arg name="manager" default="dfs_manager"/>
 
@@ -30,6 +31,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="odom" value="$(arg odom)"/>
     <arg name="estimator" value="$(arg estimator)"/>
+    <arg name="static_fusion" value="$(arg static_fusion)"/>
     <arg name="dead_reckoning_source" value="$(arg dead_reckoning_source)"/>
   </include>
 

@@ -18,6 +18,17 @@ std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& 
   pnh.param("dead_reckoning_sensor", o.estimator.dead_reckoning.odometry_sensor,
             o.estimator.dead_reckoning.odometry_sensor);
   pnh.param("init_samples", o.estimator.dead_reckoning.init_samples, o.estimator.dead_reckoning.init_samples);
+  core::SlidingWindowOptions& sw = o.estimator.sliding_window;
+  sw.init_samples = o.estimator.dead_reckoning.init_samples;
+  pnh.param("imu_gyro_noise_density", sw.imu.gyro_noise_density, sw.imu.gyro_noise_density);
+  pnh.param("imu_accel_noise_density", sw.imu.accel_noise_density, sw.imu.accel_noise_density);
+  pnh.param("imu_gyro_random_walk", sw.imu.gyro_random_walk, sw.imu.gyro_random_walk);
+  pnh.param("imu_accel_random_walk", sw.imu.accel_random_walk, sw.imu.accel_random_walk);
+  pnh.param("use_imu", sw.use_imu, sw.use_imu);
+  pnh.param("chain_span", sw.chain_span, sw.chain_span);
+  std::vector<std::string> fused;
+  pnh.param("fused_sensors", fused, fused);
+  sw.sensors = std::set<std::string>(fused.begin(), fused.end());
   pnh.param("odom_sensor_id", o.odom_sensor_id, o.odom_sensor_id);
   pnh.param("use_odom_in", o.use_odom_in, o.use_odom_in);
   pnh.param("publish_tf", o.publish_tf, o.publish_tf);
@@ -35,6 +46,55 @@ std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& 
   if (!(o.path_min_spacing >= 0.0)) err << "path_min_spacing must be >= 0; ";
   err << o.estimator.validate();
   return err.str();
+}
+
+core::AdaptiveFusionOptions adaptiveFromConfig(const dynamic_fusion_slam::FusionConfig& c) {
+  core::AdaptiveFusionOptions o;
+  o.enable_adaptive_weights = c.enable_adaptive_weights;
+  o.alpha = c.alpha;
+  o.window_k = c.window_k;
+  o.temporal_prior = c.temporal_prior;
+  o.score_mahalanobis_gain = c.score_mahalanobis_gain;
+  o.score_entropy_gain = c.score_entropy_gain;
+  o.score_failure_gain = c.score_failure_gain;
+  o.min_weight = c.min_weight;
+  o.enable_innovation_gate = c.enable_innovation_gate;
+  o.gamma = c.gamma;
+  o.adapt_gamma = c.adapt_gamma;
+  o.gamma_min = c.gamma_min;
+  o.gamma_max = c.gamma_max;
+  o.enable_robust_loss = c.enable_robust_loss;
+  o.lambda_robust = c.lambda_robust;
+  o.enable_unscented = c.enable_unscented;
+  o.ut_alpha = c.ut_alpha;
+  o.ut_beta = c.ut_beta;
+  o.ut_kappa = c.ut_kappa;
+  o.enable_mutual_information = c.enable_mutual_information;
+  o.tau = c.tau;
+  o.mi_window = c.mi_window;
+  o.mi_penalty = c.mi_penalty;
+  o.enable_complexity = c.enable_complexity;
+  o.kappa = c.kappa;
+  o.c0 = c.c0;
+  o.complexity_window = c.complexity_window;
+  o.max_inflation = c.max_inflation;
+  o.enable_health = c.enable_health;
+  o.lambda_1 = c.lambda_1;
+  o.lambda_2 = c.lambda_2;
+  o.lambda_3 = c.lambda_3;
+  o.health_window = c.health_window;
+  o.degraded_threshold = c.degraded_threshold;
+  o.failed_threshold = c.failed_threshold;
+  o.sensor_timeout = c.sensor_timeout;
+  o.recovery_frames = c.recovery_frames;
+  o.enable_fault_tolerance = c.enable_fault_tolerance;
+  o.degraded_inflation = c.degraded_inflation;
+  o.conservative_velocity_decay = c.conservative_velocity_decay;
+  o.reanchor_sigma = c.reanchor_sigma;
+  o.window_size = c.window_size;
+  o.solver_time_budget = c.solver_time_budget;
+  o.max_iterations = c.max_iterations;
+  return o.clamped();
 }
 
 }  // namespace dynamic_fusion_slam

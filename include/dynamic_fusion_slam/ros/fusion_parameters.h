@@ -5,7 +5,10 @@
  */
 #pragma once
 
+#include "dynamic_fusion_slam/core/fusion/adaptive_options.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
+
+#include <dynamic_fusion_slam/FusionConfig.h>
 
 #include <ros/node_handle.h>
 
@@ -27,7 +30,16 @@ struct FusionNodeletOptions {
   std::string trajectory_file = "/tmp/dynamic_fusion_slam_trajectory.tum";
 };
 
-/// Reads every parameter from @p pnh; returns an empty string when valid, else what is wrong.
+/**
+ * Reads every parameter from @p pnh; returns an empty string when valid, else what is wrong.
+ * Sliding-window parameters (the adaptive ones come from dynamic_reconfigure, see
+ * adaptiveFromConfig): imu_gyro_noise_density [rad/s/sqrt(Hz)], imu_accel_noise_density
+ * [m/s^2/sqrt(Hz)], imu_gyro_random_walk, imu_accel_random_walk, use_imu, fused_sensors
+ * (list of sensor ids, empty: all), chain_span [s], init_samples.
+ */
 std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& out);
+
+/// The cfg/Fusion.cfg values as the core's options (same names), clamped into their ranges.
+core::AdaptiveFusionOptions adaptiveFromConfig(const dynamic_fusion_slam::FusionConfig& c);
 
 }  // namespace dynamic_fusion_slam

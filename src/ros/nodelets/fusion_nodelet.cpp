@@ -10,7 +10,6 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <diagnostic_updater/update_functions.h>
 #include <dynamic_fusion_slam/FusionConfig.h>
-#include <dynamic_fusion_slam/SaveMap.h>
 #include <dynamic_fusion_slam/SaveTrajectory.h>
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -42,7 +41,6 @@ class FusionNodelet : public nodelet::Nodelet {
   void reconfigureCb(dynamic_fusion_slam::FusionConfig& config, uint32_t level);
   void statusTimerCb(const ros::TimerEvent&);
   bool saveTrajectoryCb(SaveTrajectory::Request& req, SaveTrajectory::Response& res);
-  bool saveMapCb(SaveMap::Request& req, SaveMap::Response& res);
   void publishState(const ros::Time& stamp);
   bool imuRotation(const std::string& frame, Eigen::Matrix3d& R);
   void reject(const std::string& key, const std::string& why);
@@ -54,7 +52,7 @@ class FusionNodelet : public nodelet::Nodelet {
 
   ros::Subscriber imu_sub_, meas_sub_, odom_sub_;
   ros::Publisher odom_pub_, path_pub_, weights_pub_, health_pub_;
-  ros::ServiceServer save_traj_srv_, save_map_srv_;
+  ros::ServiceServer save_traj_srv_;
   ros::Timer status_timer_;
   std::unique_ptr<dynamic_reconfigure::Server<dynamic_fusion_slam::FusionConfig>> reconfigure_;
   dynamic_fusion_slam::FusionConfig config_;
@@ -97,7 +95,6 @@ void FusionNodelet::onInit() {
   weights_pub_ = nh.advertise<dynamic_fusion_slam::SensorWeights>("sensor_weights", 10);
   health_pub_ = nh.advertise<dynamic_fusion_slam::SensorHealth>("sensor_health", 10);
   save_traj_srv_ = pnh.advertiseService("save_trajectory", &FusionNodelet::saveTrajectoryCb, this);
-  save_map_srv_ = pnh.advertiseService("save_map", &FusionNodelet::saveMapCb, this);
 
   reconfigure_ = std::make_unique<dynamic_reconfigure::Server<dynamic_fusion_slam::FusionConfig>>(pnh);
   reconfigure_->setCallback(boost::bind(&FusionNodelet::reconfigureCb, this, boost::placeholders::_1,
@@ -269,7 +266,8 @@ void FusionNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
 }
 
 void FusionNodelet::reconfigureCb(dynamic_fusion_slam::FusionConfig& config, uint32_t) {
-  // Clean the values the way the core expects them; the adaptive estimator takes them over.
+  // Clean the values the way the core expects them, then hand them to the adaptive estimator
+  // (the dead-reckoning baselines have no adaptive parameters).
   if (config.gamma_min > config.gamma_max) std::swap(config.gamma_min, config.gamma_max);
   config.gamma = std::min(std::max(config.gamma, config.gamma_min), config.gamma_max);
   if (config.failed_threshold < config.degraded_threshold) {
@@ -277,6 +275,10 @@ void FusionNodelet::reconfigureCb(dynamic_fusion_slam::FusionConfig& config, uin
   }
   std::lock_guard<std::mutex> lock(mutex_);
   config_ = config;
+  if (auto* sw = dynamic_cast<core::SlidingWindowEstimator*>(estimator_.get())) {
+    sw->setAdaptiveOptions(adaptiveFromConfig(config));
+    NODELET_INFO("fusion: adaptive parameters updated (%s)", sw->name().c_str());
+  }
 }
 
 bool FusionNodelet::saveTrajectoryCb(SaveTrajectory::Request& req, SaveTrajectory::Response& res) {
@@ -287,12 +289,6 @@ bool FusionNodelet::saveTrajectoryCb(SaveTrajectory::Request& req, SaveTrajector
                                          "dynamic_fusion_slam " + estimator_->name());
   res.poses = static_cast<int>(trajectory_.size());
   res.message = res.success ? "wrote " + path : error;
-  return true;
-}
-
-bool FusionNodelet::saveMapCb(SaveMap::Request&, SaveMap::Response& res) {
-  res.success = false;
-  res.message = "no map: the mapping module is not part of this build yet";
   return true;
 }
 
