@@ -21,15 +21,21 @@ bag="${out}/${name}.bag"
 dfs_log "simulating ${name} for ${duration} s (IMU 200 Hz, 3D LiDAR 10 Hz, wheel odometry; ground truth)"
 "${bin}/simulate" --scenario "${scenario}" --out "${bag}" --duration "${duration}" --no-stereo
 
-# The estimators this build has. Adaptive fusion joins this table when its issue lands.
-runs=("imu:IMU strapdown only" "odometry:wheel odometry only" "imu_odometry:IMU attitude + wheel odometry")
+# Every estimator on the same bag: the dead-reckoning baselines, then the sliding-window fusion
+# of IMU + wheels + LiDAR with the adaptive mechanisms on (the method) and off (static fusion).
+imu_noise=(--imu-noise 0.005 0.05)  # the scenarios' consumer MEMS IMU
+runs=("imu|IMU strapdown only|--source imu"
+      "odometry|wheel odometry only|--source odometry"
+      "imu_odometry|IMU attitude + wheel odometry|--source imu_odometry"
+      "static|static fusion (IMU+wheels+LiDAR)|--estimator sliding_window --static --lidar"
+      "adaptive|adaptive fusion (IMU+wheels+LiDAR)|--estimator sliding_window --lidar")
 rows=()
 for r in "${runs[@]}"; do
-  source_name="${r%%:*}"
-  label="${r#*:}"
-  prefix="${out}/${name}_${source_name}"
-  dfs_log "running dead_reckoning (${label})"
-  "${bin}/offline_runner" --bag "${bag}" --out "${prefix}" --source "${source_name}" > "${prefix}_run.txt"
+  IFS='|' read -r tag label args <<< "${r}"
+  prefix="${out}/${name}_${tag}"
+  dfs_log "running ${label}"
+  # shellcheck disable=SC2086
+  "${bin}/offline_runner" --bag "${bag}" --out "${prefix}" ${args} "${imu_noise[@]}" > "${prefix}_run.txt"
   "${bin}/evaluate_trajectory" --gt "${bag}.gt.tum" --est "${prefix}.tum" --json "${prefix}_eval.json" \
       > "${prefix}_eval.txt"
   rows+=("${label}|${prefix}")

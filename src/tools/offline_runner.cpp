@@ -22,6 +22,7 @@
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
 #include "dynamic_fusion_slam/core/fusion/odometry_increment.h"
+#include "dynamic_fusion_slam/core/pipeline/sim_stream.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/pipeline/pipeline.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_lidar.h"
@@ -95,7 +96,11 @@ void usage() {
   std::cerr << "usage: offline_runner (--bag FILE | --scenario FILE.yaml) --out PREFIX [--estimator NAME]\n"
                "         [--source imu|odometry|imu_odometry] [--sensor ID] [--no-odom]\n"
                "         [--imu-topic T] [--odom-topic T] [--start S] [--duration S]\n"
-               "         [--visual stereo|rgbd] [--lidar [--lidar-rings N] [--lidar-no-deskew]]\n";
+               "         [--visual stereo|rgbd] [--lidar [--lidar-rings N] [--lidar-no-deskew]]\n"
+               "         [--estimator sliding_window [--static] [--imu-noise GYRO ACCEL]]\n"
+               "  --estimator dead_reckoning (default) or sliding_window (the adaptive fusion);\n"
+               "  --static: sliding_window with every adaptive mechanism off; --imu-noise: white-noise\n"
+               "  densities [rad/s/sqrt(Hz)] [m/s^2/sqrt(Hz)] (default: the scenario's IMU).\n";
 }
 }  // namespace
 
@@ -105,6 +110,8 @@ int main(int argc, char** argv) {
   dfs::BagInputOptions in;
   int lidar_rings = 16;
   bool lidar_deskew = true;
+  bool static_fusion = false;    // sliding_window with every adaptive mechanism off
+  bool imu_noise_given = false;  // else: the scenario's IMU (--scenario) or the defaults
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has = i + 1 < argc;
@@ -127,6 +134,12 @@ int main(int argc, char** argv) {
     else if (a == "--lidar") in.lidar = true;
     else if (a == "--lidar-rings" && has) lidar_rings = std::atoi(argv[++i]);
     else if (a == "--lidar-no-deskew") lidar_deskew = false;
+    else if (a == "--static") static_fusion = true;
+    else if (a == "--imu-noise" && i + 2 < argc) {
+      est.sliding_window.imu.gyro_noise_density = std::atof(argv[++i]);
+      est.sliding_window.imu.accel_noise_density = std::atof(argv[++i]);
+      imu_noise_given = true;
+    }
     else {
       usage();
       return 2;
@@ -135,6 +148,15 @@ int main(int argc, char** argv) {
   if (bag.empty() == scenario.empty() || out.empty()) {
     usage();
     return 2;
+  }
+  if (static_fusion) est.sliding_window.adaptive = est.sliding_window.adaptive.staticFusion();
+  if (!scenario.empty() && !imu_noise_given) {
+    try {
+      est.sliding_window.imu = dfs::core::simImuNoise(dfs::core::sim::loadScenario(scenario).imu);
+    } catch (const std::exception& e) {
+      std::cerr << e.what() << "\n";
+      return 2;
+    }
   }
   const std::string err = est.validate();
   if (!err.empty()) {
