@@ -18,6 +18,17 @@ const char* sensorStateName(SensorState s) {
   return "unknown";
 }
 
+SensorStatus& statusEntry(FusionStatus& status, const std::string& id, SensorKind kind) {
+  for (auto& s : status.sensors) {
+    if (s.sensor_id == id) return s;
+  }
+  SensorStatus s;
+  s.sensor_id = id;
+  s.kind = kind;
+  status.sensors.push_back(s);
+  return status.sensors.back();
+}
+
 const char* fusionModeName(FusionMode m) {
   switch (m) {
     case FusionMode::Normal: return "normal";
@@ -69,14 +80,7 @@ void DeadReckoning::setInitialState(const NavState& state) {
 }
 
 SensorStatus& DeadReckoning::statusOf(const std::string& id, SensorKind kind) {
-  for (auto& s : status_.sensors) {
-    if (s.sensor_id == id) return s;
-  }
-  SensorStatus s;
-  s.sensor_id = id;
-  s.kind = kind;
-  status_.sensors.push_back(s);
-  return status_.sensors.back();
+  return statusEntry(status_, id, kind);
 }
 
 void DeadReckoning::tryInitialiseFromImu() {

@@ -156,14 +156,7 @@ struct SlidingWindowEstimator::Impl {
 
   // --- helpers ---------------------------------------------------------------------------
   SensorStatus& statusOf(const std::string& id, SensorKind kind) {
-    for (auto& s : status.sensors) {
-      if (s.sensor_id == id) return s;
-    }
-    SensorStatus s;
-    s.sensor_id = id;
-    s.kind = kind;
-    status.sensors.push_back(s);
-    return status.sensors.back();
+    return statusEntry(status, id, kind);
   }
 
   bool fused(const std::string& id) const {

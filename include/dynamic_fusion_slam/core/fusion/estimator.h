@@ -74,6 +74,9 @@ class Estimator {
   virtual std::string name() const = 0;
 };
 
+/// The entry of @p id in @p status, appended (with @p kind) when there is none yet.
+SensorStatus& statusEntry(FusionStatus& status, const std::string& id, SensorKind kind);
+
 const char* sensorStateName(SensorState s);
 const char* fusionModeName(FusionMode m);
 
