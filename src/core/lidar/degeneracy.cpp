@@ -18,6 +18,9 @@ std::string DegeneracyOptions::validate() const {
   }
   if (!(degenerate_variance > 0.0)) s << "degenerate_variance must be > 0; ";
   if (!(min_residual_sigma > 0.0)) s << "min_residual_sigma must be > 0; ";
+  if (!(floor_translation_sigma >= 0.0) || !(floor_rotation_sigma >= 0.0)) {
+    s << "covariance floors must be >= 0; ";
+  }
   return s.str();
 }
 
@@ -98,6 +101,8 @@ Mat6 covarianceFromHessian(const DegeneracyAnalysis& a, double residual_sigma, c
   dvec << 1, 1, 1, 1.0 / L, 1.0 / L, 1.0 / L;
   const Mat6 D = dvec.asDiagonal();
   Mat6 S = D * Sn * D;
+  S.topLeftCorner<3, 3>() += Mat3::Identity() * opt.floor_translation_sigma * opt.floor_translation_sigma;
+  S.bottomRightCorner<3, 3>() += Mat3::Identity() * opt.floor_rotation_sigma * opt.floor_rotation_sigma;
   return 0.5 * (S + S.transpose());
 }
 

@@ -141,8 +141,13 @@ TEST(LidarDegeneracy, HandMadeHessian) {
   EXPECT_DOUBLE_EQ(a.degeneracy, 1.0);
   EXPECT_NEAR(std::abs(a.degenerate_direction.x()), 1.0, 1e-9);
   const Mat6 C = covarianceFromHessian(a, 0.02, o);
-  EXPECT_NEAR(C(0, 0), o.degenerate_variance, 1e-6);
-  EXPECT_NEAR(C(1, 1), 0.02 * 0.02 / 1000.0, 1e-12);
+  // sigma^2 H^-1 (degenerate direction clamped) plus the systematic floor per axis.
+  const double ft = o.floor_translation_sigma * o.floor_translation_sigma;
+  EXPECT_NEAR(C(0, 0), o.degenerate_variance + ft, 1e-6);
+  EXPECT_NEAR(C(1, 1), 0.02 * 0.02 / 1000.0 + ft, 1e-12);
+  DegeneracyOptions no_floor = o;
+  no_floor.floor_translation_sigma = no_floor.floor_rotation_sigma = 0.0;
+  EXPECT_NEAR(covarianceFromHessian(a, 0.02, no_floor)(1, 1), 0.02 * 0.02 / 1000.0, 1e-12);
   Vec6 d = Vec6::Ones();
   const Vec6 p = a.projector * d;
   EXPECT_NEAR(p(0), 0.0, 1e-12);

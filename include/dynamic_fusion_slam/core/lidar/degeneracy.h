@@ -35,6 +35,12 @@ struct DegeneracyOptions {
   double well_ratio = 3e-2;         ///< eigenvalue / max above this: measure 0
   double degenerate_variance = 1e2; ///< [m^2] (rad^2 * L^2) variance given to degenerate directions
   double min_residual_sigma = 0.01; ///< [m] floor of the residual sigma used to scale H^-1
+  /// Per-axis standard deviations added to sigma^2 H^-1: the systematic errors the residual
+  /// statistics do not show (correlated residuals, map discretisation). Measured on the
+  /// simulator: per-sweep errors of 7.5 mm / 0.15 deg RMS where sigma^2 H^-1 alone said 1.8 mm
+  /// (normalised error squared 74 per dimension).
+  double floor_translation_sigma = 0.008;  ///< [m]
+  double floor_rotation_sigma = 0.0025;    ///< [rad]
   std::string validate() const;     ///< empty when valid
 };
 
