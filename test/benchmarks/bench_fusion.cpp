@@ -8,7 +8,8 @@
 // initial state and is evaluated against the ground truth at 20 Hz (the camera rate: recovery
 // is counted in camera frames) with SE(3) alignment.
 //
-//   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b,...]
+//   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b,...] [--trace]
+// (--trace: once per second the error, the mode and every sensor's weight and state)
 // Prints one table per scenario and a summary with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
@@ -84,8 +85,29 @@ double percentile(std::vector<double> v, double q) {
   return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
 }
 
+/// Once per second: the position error (unaligned), the mode and each sensor's weight/state.
+void printTrace(const ReplayResult& r, const Trajectory& gt) {
+  double next = -1e300;
+  std::size_t k = 0;
+  for (const auto& st : r.status) {
+    if (st.t < next) continue;
+    next = st.t + 1.0;
+    while (k + 1 < r.trajectory.size() && r.trajectory[k + 1].t <= st.t) ++k;
+    auto g = std::lower_bound(gt.begin(), gt.end(), st.t,
+                              [](const StampedPose& p, double x) { return p.t < x; });
+    if (g == gt.end() || r.trajectory.empty()) continue;
+    const double err = (r.trajectory[k].pose.translation() - g->pose.translation()).norm();
+    std::printf("  t %6.1f err %7.3f %-12s", st.t, err, fusionModeName(st.mode));
+    for (const auto& s : st.sensors) {
+      std::printf(" %s %.2f %s%s", s.sensor_id.c_str(), s.weight, sensorStateName(s.state),
+                  s.gated ? "(gated)" : "");
+    }
+    std::printf("\n");
+  }
+}
+
 Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const NavState& init,
-              const Trajectory& gt, const std::vector<eval::FaultWindow>& faults) {
+              const Trajectory& gt, const std::vector<eval::FaultWindow>& faults, bool trace) {
   Row row;
   row.name = cfg.name;
   auto est = makeEstimator(cfg.options);
@@ -96,6 +118,7 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
   const auto t0 = std::chrono::steady_clock::now();
   const ReplayResult r = replayInputs(inputs, *est, &init, 0.05);
   row.replay_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (trace) printTrace(r, gt);
   eval::EvaluationOptions eo;
   eo.association.max_dt = 0.02;
   eo.gap_threshold = 0.5;
@@ -181,12 +204,15 @@ int main(int argc, char** argv) {
   double duration = 60.0;
   std::vector<std::string> scenarios;
   std::vector<std::string> only;
+  bool trace = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--duration" && i + 1 < argc) {
       duration = std::atof(argv[++i]);
     } else if (a == "--scenario" && i + 1 < argc) {
       scenarios.push_back(argv[++i]);
+    } else if (a == "--trace") {
+      trace = true;
     } else if (a == "--configs" && i + 1 < argc) {
       std::stringstream ss(argv[++i]);
       std::string item;
@@ -235,7 +261,7 @@ int main(int argc, char** argv) {
     const NavState init = sink.ground_truth_states.front();
     for (const Config& c : makeConfigs(so)) {
       if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
-      const Row r = runConfig(c, inputs, init, sink.ground_truth, faults);
+      const Row r = runConfig(c, inputs, init, sink.ground_truth, faults, trace);
       all[so.name].push_back(r);
       if (!r.error.empty()) {
         std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
