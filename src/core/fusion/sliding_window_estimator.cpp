@@ -22,6 +22,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kImuNoiseEvery = 20;
 /// Largest IMU covariance inflation from the measured noise.
 constexpr double kMaxImuInflation = 1e4;
+/// Solve records kept (the oldest half is dropped beyond it: hours of running stay bounded).
+constexpr std::size_t kMaxSolveRecords = 200000;
 
 GraphOptions graphOptions(const SlidingWindowOptions& o) {
   GraphOptions g;
@@ -383,6 +385,9 @@ struct SlidingWindowEstimator::Impl {
     rec.accepted = accepted;
     rec.compute_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (records.size() >= kMaxSolveRecords) {
+      records.erase(records.begin(), records.begin() + records.size() / 2);  // bounded in a long run
+    }
     records.push_back(rec);
     status.mode = mode;
   }

@@ -127,7 +127,7 @@ class SlidingWindowEstimator : public Estimator {
   /// New adaptive parameters (dynamic_reconfigure); histories and the window are kept.
   void setAdaptiveOptions(const AdaptiveFusionOptions& options);
   const SlidingWindowOptions& options() const;
-  /// Nodes in the window, solves so far, the per-measurement records.
+  /// Nodes in the window, and the per-measurement records (the latest 100000 to 200000).
   int windowSize() const;
   const std::vector<SolveRecord>& solveRecords() const;
 
