@@ -154,6 +154,16 @@ TEST(FusionSimDropout, HealthAndWeightsReactAndTheEstimateStaysClose) {
     return best->second;
   };
   const Eigen::Isometry3d A = gtAt(l.odom.front().first) * l.odom.front().second.inverse();
+  double next = 0.0;  // the error once per second of bag time, for the log
+  for (const auto& o : l.odom) {
+    if (o.first < next) continue;
+    next = o.first + 1.0;
+    int state = -1;
+    for (const auto& s : l.lidar_state)
+      if (s.first <= o.first) state = s.second;
+    std::printf("t %.2f error %.3f m lidar state %d\n", o.first,
+                ((A * o.second).translation() - gtAt(o.first).translation()).norm(), state);
+  }
   const Eigen::Isometry3d end_est = A * l.odom.back().second;
   const Eigen::Isometry3d end_gt = gtAt(l.odom.back().first);
   const double err = (end_est.translation() - end_gt.translation()).norm();

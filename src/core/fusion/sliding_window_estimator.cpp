@@ -165,18 +165,21 @@ struct SlidingWindowEstimator::Impl {
     return options.sensors.empty() || options.sensors.count(id) > 0;
   }
 
-  Mat15 initialCovariance() const {
+  Mat15 initialCovariance(bool moving = false) const {
+    const double sv = moving ? std::max(options.init_sigma_velocity, options.moving_init_sigma_velocity)
+                             : options.init_sigma_velocity;
+    const double st = moving ? std::max(options.init_sigma_tilt, 0.1) : options.init_sigma_tilt;
     Vec15 d;
-    d << Vec3::Constant(sq(options.init_sigma_position)),
-        Vec3(sq(options.init_sigma_tilt), sq(options.init_sigma_tilt), sq(options.init_sigma_yaw)),
-        Vec3::Constant(sq(options.init_sigma_velocity)),
+    d << Vec3::Constant(sq(options.init_sigma_position)), Vec3(sq(st), sq(st), sq(options.init_sigma_yaw)),
+        Vec3::Constant(sq(sv)),
         Vec3::Constant(sq(options.init_sigma_gyro_bias)),
         Vec3::Constant(sq(options.init_sigma_accel_bias));
     return d.asDiagonal();
   }
 
-  void initialise(const NavState& s) {
-    graph.initialise(s, initialCovariance());
+  /// @p moving: the IMU initialisation found the robot moving (velocity and tilt unknown).
+  void initialise(const NavState& s, bool moving = false) {
+    graph.initialise(s, initialCovariance(moving));
     initialised = true;
     init_buffer.clear();
     output = s;
@@ -516,7 +519,8 @@ bool SlidingWindowEstimator::addImu(const ImuSample& sample, std::string* why) {
     d.init_buffer.push_back(f.sample);
     if (static_cast<int>(d.init_buffer.size()) >= d.options.init_samples) {
       NavState s;
-      if (!initialiseAtRest(d.init_buffer, s)) {
+      const bool at_rest = initialiseAtRest(d.init_buffer, s);
+      if (!at_rest) {
         Vec3 acc = Vec3::Zero();
         for (const auto& x : d.init_buffer) acc += x.accel;
         s = NavState();
@@ -524,7 +528,7 @@ bool SlidingWindowEstimator::addImu(const ImuSample& sample, std::string* why) {
             Eigen::Quaterniond::FromTwoVectors(acc.normalized(), Vec3::UnitZ()).toRotationMatrix();
       }
       s.t = d.init_buffer.back().t;
-      d.initialise(s);
+      d.initialise(s, !at_rest);
       d.graph.addImu(f.sample);
     }
     return true;

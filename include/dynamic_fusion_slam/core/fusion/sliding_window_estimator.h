@@ -74,7 +74,10 @@ struct SlidingWindowOptions {
   double init_sigma_position = 1e-3;   ///< [m]
   double init_sigma_yaw = 1e-3;        ///< [rad]
   double init_sigma_tilt = 1e-2;       ///< [rad]
-  double init_sigma_velocity = 0.1;    ///< [m/s]
+  double init_sigma_velocity = 0.1;    ///< [m/s] (at rest, or setInitialState)
+  /// Velocity sigma when the IMU initialisation finds the robot moving (zero velocity is then
+  /// only a guess the first measurements must be able to overrule) [m/s].
+  double moving_init_sigma_velocity = 3.0;
   double init_sigma_gyro_bias = 1e-2;  ///< [rad/s]
   double init_sigma_accel_bias = 0.1;  ///< [m/s^2]
   /// Information scale on the bias drift of IMU factors in conservative mode (bias hold).
