@@ -86,12 +86,18 @@ TEST(BadInput, EachKindIsDroppedAndReported) {
     return imu_pub.getNumSubscribers() >= 1 && odom_pub.getNumSubscribers() >= 1 &&
                                    meas_pub.getNumSubscribers() >= 1; }, 20.0));
 
+  // The link counts as soon as the first nodelet of the manager subscribes; the fusion nodelet
+  // may register its callback a moment later. Keep sending good IMU until it answers.
   double t = 100.0;
-  for (int i = 0; i < 40; ++i, t += 0.005) {
-    imu_pub.publish(imu(t));
-    ros::WallDuration(0.002).sleep();
+  bool answered = false;
+  for (int round = 0; round < 10 && !answered; ++round) {
+    for (int i = 0; i < 40; ++i, t += 0.005) {
+      imu_pub.publish(imu(t));
+      ros::WallDuration(0.002).sleep();
+    }
+    answered = waitFor([&] { return odom.count > 5; }, 1.0);
   }
-  ASSERT_TRUE(waitFor([&] { return odom.count > 5; }, 10.0)) << "no odometry after good IMU";
+  ASSERT_TRUE(answered) << "no odometry after good IMU";
 
   auto nan = imu(t);
   nan->angular_velocity.x = std::nan("");
