@@ -75,13 +75,6 @@ std::vector<ImuSample> SlidingWindowGraph::imuSlice(double t0, double t1) const 
   return sliceImuSamples(std::vector<ImuSample>(first, last), t0, t1);
 }
 
-std::vector<ImuSample> SlidingWindowGraph::imuAfter(double t) const {
-  std::vector<ImuSample> out;
-  for (auto it = imu_.rbegin(); it != imu_.rend() && it->t > t; ++it) out.push_back(*it);
-  std::reverse(out.begin(), out.end());
-  return out;
-}
-
 // --- nodes -------------------------------------------------------------------------------
 
 const GraphNode* SlidingWindowGraph::newest() const {

@@ -72,8 +72,6 @@ class SlidingWindowGraph {
   void addImu(const ImuSample& s);
   double imuUntil() const;
   std::vector<ImuSample> imuSlice(double t0, double t1) const;
-  /// IMU samples newer than @p t.
-  std::vector<ImuSample> imuAfter(double t) const;
   /// Covariance scale of the IMU edges built from now on (>= 1).
   void setImuCovarianceScale(double s) { imu_cov_scale_ = s; }
 
