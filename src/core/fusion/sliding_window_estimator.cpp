@@ -422,12 +422,12 @@ struct SlidingWindowEstimator::Impl {
     return ok;
   }
 
-  void processPending(bool flush_all) {
+  void processPending() {
     while (!pending.empty()) {
       const SensorMeasurement& m = pending.front().first;
       const bool covered = graph.imuUntil() >= m.t_end - options.node_merge_tolerance;
       const bool stale = latest_input - m.t_end > options.max_imu_wait;
-      if (!covered && !stale && !flush_all) break;
+      if (!covered && !stale) break;
       const double wait = std::max(0.0, latest_input - pending.front().second);
       std::string why;
       processFrontEnd(m, wait, &why);
@@ -535,7 +535,7 @@ bool SlidingWindowEstimator::addImu(const ImuSample& sample, std::string* why) {
   }
   d.graph.addImu(f.sample);
   d.assessment.tick(sample.t);
-  d.processPending(false);
+  d.processPending();
   const GraphNode* newest = d.graph.newest();
   if (newest && d.pending.empty() && sample.t - newest->t >= d.options.imu_node_interval) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -619,7 +619,7 @@ bool SlidingWindowEstimator::addMeasurement(const SensorMeasurement& m, std::str
                                   return t < p.first.t_end;
                                 });
     d.pending.insert(pos, {m, d.latest_input});
-    d.processPending(false);
+    d.processPending();
     return true;
   }
   return d.processFrontEnd(m, 0.0, why);
