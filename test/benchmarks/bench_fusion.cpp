@@ -9,12 +9,16 @@
 // is counted in camera frames) with SE(3) alignment.
 //
 //   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b,...] [--trace]
-// (--trace: once per second the error, the mode and every sensor's weight and state)
+//                [--cache DIR]
+// (--trace: once per second the error, the mode and every sensor's weight and state;
+//  --cache: keep each scenario's recorded inputs in DIR/<name>_<duration>s.log and reuse them,
+//  for repeated experiments on the estimator alone; delete the file after front-end changes)
 // Prints one table per scenario and a summary with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
 #include "dynamic_fusion_slam/core/fusion/graph_factors.h"
 #include "dynamic_fusion_slam/core/fusion/input_checks.h"
+#include "dynamic_fusion_slam/core/pipeline/input_log.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_stream.h"
 
 #include <algorithm>
@@ -175,7 +179,7 @@ void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory
     if (it != gt.begin() && std::abs((it - 1)->t - t) < std::abs(it->t - t)) --it;
     return *it;
   };
-  struct Acc { int n = 0; double et = 0, er = 0, nees = 0, st = 0; };
+  struct Acc { int n = 0; double et = 0, er = 0, nees = 0, st = 0; std::vector<double> t, ne; };
   std::map<std::string, Acc> acc;
   for (const auto& in : inputs) {
     if (in.imu || !in.measurement.valid || in.measurement.absolute) continue;
@@ -186,15 +190,21 @@ void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory
     Acc& x = acc[m.sensor_id];
     ++x.n;
     x.et += e.head<3>().squaredNorm();
+    x.t.push_back(e.head<3>().norm());
     x.er += e.tail<3>().squaredNorm();
-    if (isValidCovariance(m.covariance)) x.nees += e.dot(m.covariance.ldlt().solve(e)) / 6.0;
+    if (isValidCovariance(m.covariance)) {
+      x.ne.push_back(e.dot(m.covariance.ldlt().solve(e)) / 6.0);
+      x.nees += x.ne.back();
+    }
     x.st += m.covariance.topLeftCorner<3, 3>().trace();
   }
   for (const auto& kv : acc) {
     const Acc& x = kv.second;
-    std::printf("  %-11s %5d meas: rms error %.4f m %.3f deg, stated sigma %.4f m, NEES/dof %.2f\n",
-                kv.first.c_str(), x.n, std::sqrt(x.et / x.n), std::sqrt(x.er / x.n) * 180 / M_PI,
-                std::sqrt(x.st / x.n), x.nees / x.n);
+    std::printf("  %-11s %5d meas: rms error %.4f m (median %.4f) %.3f deg, stated sigma %.4f m, "
+                "NEES/dof mean %.2f median %.2f\n",
+                kv.first.c_str(), x.n, std::sqrt(x.et / x.n), percentile(x.t, 0.5),
+                std::sqrt(x.er / x.n) * 180 / M_PI, std::sqrt(x.st / x.n), x.nees / x.n,
+                percentile(x.ne, 0.5));
   }
 }
 
@@ -205,12 +215,15 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenarios;
   std::vector<std::string> only;
   bool trace = false;
+  std::string cache;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--duration" && i + 1 < argc) {
       duration = std::atof(argv[++i]);
     } else if (a == "--scenario" && i + 1 < argc) {
       scenarios.push_back(argv[++i]);
+    } else if (a == "--cache" && i + 1 < argc) {
+      cache = argv[++i];
     } else if (a == "--trace") {
       trace = true;
     } else if (a == "--configs" && i + 1 < argc) {
@@ -218,7 +231,7 @@ int main(int argc, char** argv) {
       std::string item;
       while (std::getline(ss, item, ',')) only.push_back(item);
     } else {
-      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b]\n");
+      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b] [--trace] [--cache DIR]\n");
       return 2;
     }
   }
@@ -232,36 +245,52 @@ int main(int argc, char** argv) {
     sim::ScenarioOptions so = sim::loadScenario(file);
     so.duration = std::min(so.duration, duration);
     so.camera.mode = sim::CameraMode::Stereo;
-    sim::Simulator simulator(so);
-    std::vector<RecordedInput> inputs;
-    Pipeline recorder(std::make_unique<RecordingEstimator>(&inputs));
-    SimFrontEnds fe;
-    const std::string err = configureSimFrontEnds(recorder, simulator, fe);
-    if (!err.empty()) {
-      std::fprintf(stderr, "%s: %s\n", so.name.c_str(), err.c_str());
+    const std::vector<eval::FaultWindow> faults = simFaultWindows(so);
+    InputLog log;
+    const std::string cached =
+        cache.empty() ? "" : cache + "/" + so.name + "_" + std::to_string(static_cast<int>(so.duration)) + "s.log";
+    std::string why;
+    if (!cached.empty() && loadInputLog(cached, &log, &why)) {
+      std::printf("\n== %s: %.0f s, %zu inputs from %s\n", so.name.c_str(), so.duration,
+                  log.inputs.size(), cached.c_str());
+    } else {
+      sim::Simulator simulator(so);
+      Pipeline recorder(std::make_unique<RecordingEstimator>(&log.inputs));
+      SimFrontEnds fe;
+      const std::string err = configureSimFrontEnds(recorder, simulator, fe);
+      if (!err.empty()) {
+        std::fprintf(stderr, "%s: %s\n", so.name.c_str(), err.c_str());
+        return 1;
+      }
+      SimStreamSink sink(recorder, simulator.rig(), fe);
+      const auto t0 = std::chrono::steady_clock::now();
+      simulator.run(sink);
+      const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::vector<double> frontend_ms;
+      for (const auto& l : recorder.latencies()) frontend_ms.push_back(l.milliseconds);
+      std::printf("\n== %s: %.0f s, %zu inputs (%ld lidar sweeps / %ld valid, %ld camera frames / "
+                  "%ld valid), simulated + front-ends in %.1f s; front-end ms median %.1f p99 %.1f\n",
+                  so.name.c_str(), so.duration, log.inputs.size(), recorder.lidarSweeps(),
+                  recorder.lidarValid(), recorder.visualFrames(), recorder.visualValid(), sim_s,
+                  percentile(frontend_ms, 0.5), percentile(frontend_ms, 0.99));
+      log.ground_truth = sink.ground_truth;
+      log.ground_truth_states = sink.ground_truth_states;
+      if (!cached.empty() && !saveInputLog(cached, log, &why)) std::printf("  (not cached: %s)\n", why.c_str());
+    }
+    if (log.ground_truth_states.empty()) {
+      std::fprintf(stderr, "%s: no ground truth\n", so.name.c_str());
       return 1;
     }
-    SimStreamSink sink(recorder, simulator.rig(), fe);
-    const auto t0 = std::chrono::steady_clock::now();
-    simulator.run(sink);
-    const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::vector<double> frontend_ms;
-    for (const auto& l : recorder.latencies()) frontend_ms.push_back(l.milliseconds);
-    const std::vector<eval::FaultWindow> faults = simFaultWindows(so);
-    std::printf("\n== %s: %.0f s, %zu inputs (%ld lidar sweeps / %ld valid, %ld camera frames / "
-                "%ld valid), simulated + front-ends in %.1f s; front-end ms median %.1f p99 %.1f\n",
-                so.name.c_str(), so.duration, inputs.size(), recorder.lidarSweeps(),
-                recorder.lidarValid(), recorder.visualFrames(), recorder.visualValid(), sim_s,
-                percentile(frontend_ms, 0.5), percentile(frontend_ms, 0.99));
-    printConsistency(inputs, sink.ground_truth);
+    const std::vector<RecordedInput>& inputs = log.inputs;
+    printConsistency(inputs, log.ground_truth);
     std::printf("faults:");
     for (const auto& f : so.faults) std::printf(" %s/%s %.0f-%.0f", sim::faultKindName(f.kind), f.sensor.c_str(), f.start, f.end);
     std::printf("\n%-12s %9s %9s %11s %9s %9s %9s %9s %8s\n", "config", "ATE[m]", "tracking",
                 "recovered", "mean_rec", "worst", "med_ms", "p99_ms", "replay_s");
-    const NavState init = sink.ground_truth_states.front();
+    const NavState init = log.ground_truth_states.front();
     for (const Config& c : makeConfigs(so)) {
       if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
-      const Row r = runConfig(c, inputs, init, sink.ground_truth, faults, trace);
+      const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace);
       all[so.name].push_back(r);
       if (!r.error.empty()) {
         std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
