@@ -18,6 +18,20 @@ bool boxOutsidePlane(const Eigen::AlignedBox3d& b, const Plane& p) {
                p.n.z() >= 0 ? b.max().z() : b.min().z());
   return p.n.dot(c) + p.d < 0.0;
 }
+
+/// rayBoxEntry() (primitives.h), inlined here: the traversal calls it for every node visited.
+inline double boxEntry(const Eigen::AlignedBox3d& box, const Vec3& o, const Vec3& inv_d, double t_max) {
+  double t0 = 0.0, t1 = t_max;
+  for (int a = 0; a < 3; ++a) {
+    double ta = (box.min()[a] - o[a]) * inv_d[a];
+    double tb = (box.max()[a] - o[a]) * inv_d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = ta > t0 ? ta : t0;
+    t1 = tb < t1 ? tb : t1;
+    if (t0 > t1) return kInf;
+  }
+  return t0;
+}
 }  // namespace
 
 void Bvh::build(const std::vector<Primitive>* prims) {
@@ -66,15 +80,22 @@ bool Bvh::raycast(const Ray& ray, double t_min, double t_max, Hit& hit) const {
   const Vec3 inv(std::abs(ray.d.x()) > 1e-30 ? 1.0 / ray.d.x() : 1e30,
                  std::abs(ray.d.y()) > 1e-30 ? 1.0 / ray.d.y() : 1e30,
                  std::abs(ray.d.z()) > 1e-30 ? 1.0 / ray.d.z() : 1e30);
+  // Each stack entry keeps its box's entry distance (which does not depend on t_max): when
+  // popped, the box is skipped if the nearest hit found since is closer than that entry.
   int stack[64];
+  double entry[64];
   int sp = 0;
-  stack[sp++] = 0;
+  const double t_root = boxEntry(nodes_[0].box, ray.o, inv, t_max);
+  if (t_root == kInf) return false;
+  stack[sp] = 0;
+  entry[sp++] = t_root;
   bool found = false;
   double best = t_max;
   Hit tmp;
   while (sp > 0) {
-    const Node& n = nodes_[stack[--sp]];
-    if (rayBoxEntry(n.box, ray.o, inv, best) == kInf) continue;
+    --sp;
+    if (entry[sp] > best) continue;
+    const Node& n = nodes_[stack[sp]];
     if (n.count > 0) {
       for (int k = 0; k < n.count; ++k) {
         const int idx = order_[n.first + k];
@@ -87,15 +108,15 @@ bool Bvh::raycast(const Ray& ray, double t_min, double t_max, Hit& hit) const {
       }
     } else {
       const int l = n.first, r = n.first + 1;
-      const double tl = rayBoxEntry(nodes_[l].box, ray.o, inv, best);
-      const double tr = rayBoxEntry(nodes_[r].box, ray.o, inv, best);
+      const double tl = boxEntry(nodes_[l].box, ray.o, inv, best);
+      const double tr = boxEntry(nodes_[r].box, ray.o, inv, best);
       if (sp + 2 > 64) continue;  // cannot happen for balanced trees; stay safe
       if (tl < tr) {
-        if (tr != kInf) stack[sp++] = r;
-        if (tl != kInf) stack[sp++] = l;
+        if (tr != kInf) { stack[sp] = r; entry[sp++] = tr; }
+        if (tl != kInf) { stack[sp] = l; entry[sp++] = tl; }
       } else {
-        if (tl != kInf) stack[sp++] = l;
-        if (tr != kInf) stack[sp++] = r;
+        if (tl != kInf) { stack[sp] = l; entry[sp++] = tl; }
+        if (tr != kInf) { stack[sp] = r; entry[sp++] = tr; }
       }
     }
   }

@@ -1,104 +1,66 @@
 #include "dynamic_fusion_slam/core/sim/camera_renderer.h"
 
+#include "camera_shading.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <thread>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 namespace dynamic_fusion_slam {
 namespace core {
 namespace sim {
+
+using shading::addLights4;
+using shading::specular;
 
 namespace {
 constexpr int kTile = 16;
 constexpr int kMaxLights = 4;  ///< = the four lanes of addLights4
 constexpr std::size_t kNoiseSize = 1u << 20;
-/// Blinn-Phong term (n.h/|h|)^(2^k) without a square root; 0 when negligible. Float: the
-/// shading figures need ~1e-4 relative precision, the geometry stays in double.
-inline float specular(const Eigen::Vector3f& n, const Eigen::Vector3f& h, int k) {
-  const float nh = n.dot(h);
-  if (nh <= 0.f) return 0.f;
-  const float nh2 = nh * nh, hh = h.squaredNorm();
-  if (nh2 < 0.6f * hh) return 0.f;  // cos < 0.77: below 2% for k >= 4 (no division needed)
-  float s2 = nh2 / hh;              // cos^2
-  for (int i = 1; i < k; ++i) s2 *= s2;
-  return s2;
-}
-
-/// Diffuse and (when shininess_log2 > 0) specular sums of four point lights at surface point
-/// p with unit normal n (facing the viewer) and unit view ray d: adds
-///   sum_k e_k (n.l_k) / |l_k|  to *diffuse and  sum_k e_k s_k  to *spec,
-/// e_k = I_k / (1 + |l_k|^2 / r_k^2), s_k the Blinn-Phong term of specular(), over the lights
-/// with n.l_k > 0. Four lanes of SSE (IEEE float ops, so the same figures as the scalar form).
-inline void addLights4(const float* lx, const float* ly, const float* lz, const float* li, const float* lr,
-                       const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3f& d,
-                       int shininess_log2, float* diffuse, float* spec) {
-#if defined(__SSE2__)
-  const __m128 zero = _mm_setzero_ps();
-  const __m128 dx = _mm_sub_ps(_mm_loadu_ps(lx), _mm_set1_ps(p.x()));
-  const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ly), _mm_set1_ps(p.y()));
-  const __m128 dz = _mm_sub_ps(_mm_loadu_ps(lz), _mm_set1_ps(p.z()));
-  const __m128 nx = _mm_set1_ps(n.x()), ny = _mm_set1_ps(n.y()), nz = _mm_set1_ps(n.z());
-  const __m128 nl = _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, dx), _mm_mul_ps(ny, dy)), _mm_mul_ps(nz, dz));
-  const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-  const __m128 inv = _mm_div_ps(_mm_set1_ps(1.f), _mm_sqrt_ps(d2));
-  const __m128 e = _mm_div_ps(_mm_loadu_ps(li), _mm_add_ps(_mm_set1_ps(1.f), _mm_mul_ps(d2, _mm_loadu_ps(lr))));
-  const __m128 facing = _mm_cmpgt_ps(nl, zero);
-  alignas(16) float out[4];
-  _mm_store_ps(out, _mm_and_ps(facing, _mm_mul_ps(_mm_mul_ps(e, nl), inv)));
-  *diffuse += out[0] + out[1] + out[2] + out[3];
-  if (shininess_log2 <= 0) return;
-  const __m128 hx = _mm_sub_ps(_mm_mul_ps(dx, inv), _mm_set1_ps(d.x()));
-  const __m128 hy = _mm_sub_ps(_mm_mul_ps(dy, inv), _mm_set1_ps(d.y()));
-  const __m128 hz = _mm_sub_ps(_mm_mul_ps(dz, inv), _mm_set1_ps(d.z()));
-  const __m128 nh = _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, hx), _mm_mul_ps(ny, hy)), _mm_mul_ps(nz, hz));
-  const __m128 hh = _mm_add_ps(_mm_add_ps(_mm_mul_ps(hx, hx), _mm_mul_ps(hy, hy)), _mm_mul_ps(hz, hz));
-  const __m128 nh2 = _mm_mul_ps(nh, nh);
-  const __m128 keep = _mm_and_ps(_mm_and_ps(facing, _mm_cmpgt_ps(nh, zero)),
-                                 _mm_cmpge_ps(nh2, _mm_mul_ps(_mm_set1_ps(0.6f), hh)));
-  __m128 s2 = _mm_and_ps(keep, _mm_div_ps(nh2, hh));
-  for (int i = 1; i < shininess_log2; ++i) s2 = _mm_mul_ps(s2, s2);
-  _mm_store_ps(out, _mm_mul_ps(e, s2));
-  *spec += out[0] + out[1] + out[2] + out[3];
-#else
-  for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector3f l = Eigen::Vector3f(lx[k], ly[k], lz[k]) - p;
-    const float nl = n.dot(l);
-    if (nl <= 0.f) continue;
-    const float d2 = l.squaredNorm();
-    const float inv = 1.f / std::sqrt(d2);
-    const float e = li[k] / (1.f + d2 * lr[k]);
-    *diffuse += e * nl * inv;
-    if (shininess_log2 > 0) *spec += e * specular(n, l * inv - d, shininess_log2);
-  }
-#endif
-}
 }  // namespace
 
-/// A tile's candidate primitive with per-tile precomputed terms (camera centre fixed).
+/// A candidate primitive (or box face) with its camera-centre-dependent terms (per frame).
 struct CameraRenderer::Candidate {
   double min_dist = 0.0;  ///< distance from the camera centre to the primitive's bounds
   int kind = 0;           ///< 0 generic, 1 quad, 2 triangle
   int prim = 0;           ///< >= 0 static index, < 0: -1 - mover index
-  Vec3 a, b, c;           ///< quad: n, e1/|e1|, e2/|e2|; triangle: e2 x e1, e2 x tv, tv x e1
+  int material = 0;
+  int surface = -1;       ///< planar face id in this frame (kinds 1, 2); -1 for generic
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero(), c = Vec3::Zero();  ///< quad: n, e1/|e1|, e2/|e2|; triangle: e2 x e1, e2 x tv, tv x e1
   double k0 = 0, k1 = 0, k2 = 0, k3 = 0, k4 = 0;
+  double u_offset = 0.0;  ///< added to a quad's texture u (box faces: 0.5 * axis, as intersect())
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();  ///< planar kinds: unit normal (world)
   bool operator<(const Candidate& o) const { return min_dist < o.min_dist; }
+};
+
+/// What one pixel's ray hit (world frame).
+struct CameraRenderer::PixelHit {
+  bool found = false;
+  double t = 0.0;                                   ///< range [m]
+  double u = 0.0, v = 0.0;                          ///< texture coordinates [m]
+  Eigen::Vector3f d = Eigen::Vector3f::UnitZ();     ///< unit ray direction
+  Eigen::Vector3f n = Eigen::Vector3f::UnitZ();     ///< geometric unit normal (either side)
+  int material = 0;
+  int surface = -1;  ///< planar face id, -1 for curved surfaces or no hit
 };
 
 /// Everything one frame needs, shared read-only by the threads.
 struct CameraRenderer::FrameContext {
   const World* world = nullptr;
   Mat3 R;                    ///< world_from_camera
+  Eigen::Matrix3f Rf;        ///< R, float
   Vec3 o;                    ///< camera centre in world
   double t = 0.0;
   double exposure = 1.0;
   double max_distance = 200.0;
+  float inv_fx = 1.f / 400.f;
   std::vector<Primitive> movers;
   std::vector<Eigen::AlignedBox3d> mover_bounds;
+  /// Candidates of every static primitive (those of primitive i at [first[i], first[i+1]))
+  /// and of every active mover, computed once per frame.
+  std::vector<Candidate> table, mover_table;
+  std::vector<int> first, mover_first;
   /// Materials in the form the shading loop reads (float, texture resolved).
   struct Shade {
     const Texture* texture = nullptr;
@@ -119,6 +81,31 @@ struct CameraRenderer::FrameContext {
   cv::Mat* image = nullptr;
   cv::Mat* depth = nullptr;
   std::size_t noise_offset = 0;
+
+  /// Light at point p with unit normal n facing the viewer, seen along unit ray d, on
+  /// material m: diffuse = base->x + sun->x * lit, specular = base->y + sun->y * lit, with
+  /// base the ambient and point lights, sun the unshadowed sun terms and lit the shadow
+  /// factor of the point (1 where the material receives no shadow).
+  void light(const Shade& m, const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3f& d,
+             Eigen::Vector2f* base, Eigen::Vector2f* sun_terms) const {
+    float light = ambient, spec = 0.f;
+    const bool shiny = m.specular > 0.f;
+    addLights4(light_x, light_y, light_z, light_i, light_inv_r2, p, n, d, shiny ? m.shininess_log2 : 0, &light,
+               &spec);
+    *base = Eigen::Vector2f(light, spec * m.specular);
+    *sun_terms = Eigen::Vector2f::Zero();
+    if (sun_intensity > 0.f) {
+      const float ndl = n.dot(sun);
+      if (ndl > 0.f)
+        *sun_terms = Eigen::Vector2f(sun_intensity * ndl, shiny ? m.specular * sun_intensity *
+                                                                      specular(n, sun - d, m.shininess_log2)
+                                                                : 0.f);
+    }
+  }
+  /// Shadow factor at p for material m.
+  float lit(const Shade& m, const Eigen::Vector3f& p) const {
+    return m.receives_shadow && sun_intensity > 0.f ? world->shadowMap().lit(p.x(), p.y()) : 1.f;
+  }
 };
 
 CameraRenderer::CameraRenderer(const CameraIntrinsics& intr, double pixel_noise, int threads, std::uint64_t seed)
@@ -134,6 +121,72 @@ CameraRenderer::CameraRenderer(const CameraIntrinsics& intr, double pixel_noise,
   for (float& n : noise_) n = N(rng_);
 }
 
+void CameraRenderer::appendCandidates(const Primitive& p, int id, const Vec3& o, int surface_base,
+                                      std::vector<Candidate>& out) {
+  auto planar = [&](const Primitive& q, double u_offset) {
+    Candidate k;
+    k.min_dist = q.bounds().exteriorDistance(o);
+    k.prim = id;
+    k.material = q.material;
+    k.surface = surface_base + static_cast<int>(out.size());
+    k.normal = q.normal.cast<float>();
+    k.u_offset = u_offset;
+    if (q.type == PrimitiveType::Quad) {
+      k.kind = 1;
+      k.a = q.normal;
+      k.b = q.e1 / q.len1;
+      k.c = q.e2 / q.len2;
+      k.k0 = q.normal.dot(q.p0 - o);
+      k.k1 = (o - q.p0).dot(k.b);
+      k.k2 = (o - q.p0).dot(k.c);
+      k.k3 = q.len1;
+      k.k4 = q.len2;
+    } else {
+      const Vec3 tv = o - q.p0;
+      k.kind = 2;
+      k.a = q.e2.cross(q.e1);
+      k.b = q.e2.cross(tv);
+      k.c = tv.cross(q.e1);
+      k.k0 = q.e2.dot(k.c);
+    }
+    out.push_back(k);
+  };
+  switch (p.type) {
+    case PrimitiveType::Quad:
+    case PrimitiveType::Triangle:
+      planar(p, 0.0);
+      return;
+    case PrimitiveType::Box: {
+      // Face (axis a, side s) as the quad p0 + x e1 + y e2 with e1 along local axis a+1 and
+      // e2 along a+2 from the corner (-half): its (x, y) are intersect()'s box (u - 0.5 a, v).
+      // From outside, the nearest hit is on a face whose outer side holds o.
+      const Vec3 ol = p.R.transpose() * (o - p.p0);
+      const bool inside = (ol.cwiseAbs() - p.half).maxCoeff() <= 0.0;
+      for (int a = 0; a < 3; ++a)
+        for (int side = -1; side <= 1; side += 2) {
+          if (!inside && !(side * ol[a] > p.half[a])) continue;
+          const int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+          Vec3 corner = Vec3::Zero();
+          corner[a] = side * p.half[a];
+          corner[a1] = -p.half[a1];
+          corner[a2] = -p.half[a2];
+          planar(Primitive::quad(p.p0 + p.R * corner, p.R.col(a1) * (2.0 * p.half[a1]),
+                                 p.R.col(a2) * (2.0 * p.half[a2]), p.material),
+                 0.5 * a);
+        }
+      return;
+    }
+    default: {
+      Candidate k;
+      k.min_dist = p.bounds().exteriorDistance(o);
+      k.prim = id;
+      k.material = p.material;
+      out.push_back(k);
+      return;
+    }
+  }
+}
+
 void CameraRenderer::render(const World& world, const Pose3& T_world_camera, double t, double exposure,
                             cv::Mat& image, cv::Mat* depth, double max_distance) {
   const int W = intrinsics_.width, H = intrinsics_.height;
@@ -147,12 +200,29 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
   FrameContext ctx;
   ctx.world = &world;
   ctx.R = T_world_camera.linear();
+  ctx.Rf = ctx.R.cast<float>();
   ctx.o = T_world_camera.translation();
   ctx.t = t;
   ctx.exposure = exposure;
   ctx.max_distance = max_distance;
+  ctx.inv_fx = static_cast<float>(1.0 / intrinsics_.fx);
   world.movingPrimitivesAt(t, ctx.movers);
   for (const Primitive& p : ctx.movers) ctx.mover_bounds.push_back(p.bounds());
+  // Per-frame candidate terms of every primitive (the camera centre is fixed in a frame).
+  const auto& prims = world.primitives();
+  ctx.table.reserve(prims.size() + 8);
+  ctx.first.reserve(prims.size() + 1);
+  for (std::size_t i = 0; i < prims.size(); ++i) {
+    ctx.first.push_back(static_cast<int>(ctx.table.size()));
+    appendCandidates(prims[i], static_cast<int>(i), ctx.o, 0, ctx.table);
+  }
+  ctx.first.push_back(static_cast<int>(ctx.table.size()));
+  const int mover_base = static_cast<int>(ctx.table.size());
+  for (std::size_t k = 0; k < ctx.movers.size(); ++k) {
+    ctx.mover_first.push_back(static_cast<int>(ctx.mover_table.size()));
+    appendCandidates(ctx.movers[k], -1 - static_cast<int>(k), ctx.o, mover_base, ctx.mover_table);
+  }
+  ctx.mover_first.push_back(static_cast<int>(ctx.mover_table.size()));
   ctx.image = &image;
   ctx.depth = depth;
   ctx.noise_offset = std::uniform_int_distribution<std::size_t>(0, kNoiseSize - 1)(rng_);
@@ -192,7 +262,8 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
   auto work = [&](int first) {
     std::vector<int> scratch;
     std::vector<Candidate> order;
-    for (int r = first; r < tile_rows; r += threads_) renderTileRow(ctx, r, scratch, order);
+    std::vector<PixelHit> hits(static_cast<std::size_t>(kTile) * kTile);
+    for (int r = first; r < tile_rows; r += threads_) renderTileRow(ctx, r, scratch, order, hits);
   };
   if (threads_ == 1) {
     work(0);
@@ -212,14 +283,13 @@ bool CameraRenderer::coversTile(const FrameContext& ctx, const std::vector<Candi
   // If every other candidate's bounds are further than that, none can be nearer anywhere.
   if (order.empty() || order[0].kind != 1) return false;
   const Candidate& k = order[0];
-  const Eigen::Matrix3f Rf = ctx.R.cast<float>();
   const int W = intrinsics_.width;
   constexpr double kMargin = 1e-6;  // [m]: float rounding of the in-between rays stays inside
   double t_max = 0.0;
   const int us[2] = {ua, ub}, vs[2] = {va, vb};
   for (int cu = 0; cu < 2; ++cu)
     for (int cv = 0; cv < 2; ++cv) {
-      const Vec3 d = (Rf * dirs_[static_cast<std::size_t>(vs[cv]) * W + us[cu]]).cast<double>();
+      const Vec3 d = (ctx.Rf * dirs_[static_cast<std::size_t>(vs[cv]) * W + us[cu]]).cast<double>();
       const double dn = k.a.dot(d);
       if (std::abs(dn) < 1e-12) return false;
       const double t = k.k0 / dn;
@@ -231,17 +301,135 @@ bool CameraRenderer::coversTile(const FrameContext& ctx, const std::vector<Candi
   return order.size() < 2 || order[1].min_dist > t_max * (1.0 + 1e-9) + 1e-6;
 }
 
+void CameraRenderer::castPixel(const FrameContext& ctx, const std::vector<Candidate>& order, int u, int v,
+                               PixelHit& out) const {
+  const auto& prims = ctx.world->primitives();
+  const Eigen::Vector3f df = ctx.Rf * dirs_[static_cast<std::size_t>(v) * intrinsics_.width + u];
+  Ray ray;
+  ray.o = ctx.o;
+  ray.d = df.cast<double>();
+  const Vec3& d = ray.d;
+  double best = ctx.max_distance;
+  const Candidate* win = nullptr;
+  double win_s = 0.0, win_w = 0.0;
+  Hit tmp, generic;
+  for (const Candidate& k : order) {
+    if (k.min_dist >= best) break;
+    if (k.kind == 1) {
+      const double dn = k.a.dot(d);
+      if (std::abs(dn) < 1e-12) continue;
+      const double t = k.k0 / dn;
+      if (!(t > 1e-4 && t < best)) continue;
+      const double sq = k.k1 + t * k.b.dot(d);
+      if (sq < 0.0 || sq > k.k3) continue;
+      const double wq = k.k2 + t * k.c.dot(d);
+      if (wq < 0.0 || wq > k.k4) continue;
+      best = t;
+      win = &k;
+      win_s = sq;
+      win_w = wq;
+    } else if (k.kind == 2) {
+      const double det = k.a.dot(d);
+      if (std::abs(det) < 1e-12) continue;
+      const double inv = 1.0 / det;
+      const double ta = k.b.dot(d) * inv;
+      if (ta < 0.0 || ta > 1.0) continue;
+      const double tb = k.c.dot(d) * inv;
+      if (tb < 0.0 || ta + tb > 1.0) continue;
+      const double t = k.k0 * inv;
+      if (!(t > 1e-4 && t < best)) continue;
+      best = t;
+      win = &k;
+    } else {
+      const Primitive& p = k.prim >= 0 ? prims[k.prim] : ctx.movers[-1 - k.prim];
+      if (intersect(p, ray, 1e-4, best, tmp)) {
+        best = tmp.t;
+        generic = tmp;
+        win = &k;
+      }
+    }
+  }
+  out.d = df;
+  out.found = win != nullptr;
+  out.surface = -1;
+  if (!out.found) return;
+  out.t = best;
+  if (win->kind == 0) {
+    out.n = generic.normal.cast<float>();
+    out.u = generic.u;
+    out.v = generic.v;
+    out.material = generic.material;
+    return;
+  }
+  out.n = win->normal;
+  out.material = win->material;
+  out.surface = win->surface;
+  if (win->kind == 1) {
+    out.u = win_s + win->u_offset;
+    out.v = win_w;
+  } else {
+    const Vec3 q = ray.o + best * d;
+    out.u = q.x();
+    out.v = q.y() + 0.37 * q.z();
+  }
+}
+
+float CameraRenderer::shadePixel(const FrameContext& ctx, const PixelHit& h) const {
+  if (!h.found)
+    return ctx.sky < 0.f ? 0.f : ctx.sky * (0.85f + 0.15f * std::max(0.f, h.d.z()));
+  const FrameContext::Shade& m = ctx.shades[h.material];
+  Eigen::Vector3f n = h.n;
+  float ndv = n.dot(h.d);
+  if (ndv > 0.f) {
+    n = -n;
+  } else {
+    ndv = -ndv;
+  }
+  const float tf = static_cast<float>(h.t);
+  const Eigen::Vector3f p = ctx.o_f + tf * h.d;
+  const float footprint = tf * ctx.inv_fx / std::max(0.15f, ndv);
+  const float albedo = m.texture->sample(h.u, h.v, footprint);
+  Eigen::Vector2f base, sun;
+  ctx.light(m, p, n, h.d, &base, &sun);
+  const float lit = ctx.lit(m, p);
+  return albedo * (base.x() + sun.x() * lit) + (base.y() + sun.y() * lit);
+}
+
+void CameraRenderer::shadeBlock(const FrameContext& ctx, const PixelHit* const h[4], float value[4]) const {
+  // The block centre: the mean of the four hit points (on the face) and of the four rays.
+  // Only the sun's shadow factor is looked up per pixel (shadow edges can be sharp).
+  const FrameContext::Shade& m = ctx.shades[h[0]->material];
+  Eigen::Vector3f p = Eigen::Vector3f::Zero(), d = Eigen::Vector3f::Zero();
+  Eigen::Vector3f q[4];
+  float tf[4];
+  for (int k = 0; k < 4; ++k) {
+    tf[k] = static_cast<float>(h[k]->t);
+    q[k] = ctx.o_f + tf[k] * h[k]->d;
+    p += q[k];
+    d += h[k]->d;
+  }
+  p *= 0.25f;
+  d.normalize();
+  Eigen::Vector3f n = h[0]->n;
+  if (n.dot(d) > 0.f) n = -n;
+  Eigen::Vector2f base, sun;
+  ctx.light(m, p, n, d, &base, &sun);
+  const bool shadowed = m.receives_shadow && ctx.sun_intensity > 0.f;
+  for (int k = 0; k < 4; ++k) {
+    const float ndv = -n.dot(h[k]->d);
+    const float footprint = tf[k] * ctx.inv_fx / std::max(0.15f, ndv);
+    const float lit = shadowed ? ctx.lit(m, q[k]) : 1.f;
+    value[k] = m.texture->sample(h[k]->u, h[k]->v, footprint) * (base.x() + sun.x() * lit) + (base.y() + sun.y() * lit);
+  }
+}
+
 void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::vector<int>& cand,
-                                   std::vector<Candidate>& order) const {
+                                   std::vector<Candidate>& order, std::vector<PixelHit>& hits) const {
   const int W = intrinsics_.width, H = intrinsics_.height;
   const World& world = *ctx.world;
-  const auto& prims = world.primitives();
   const double fx = intrinsics_.fx;
-  const float inv_fx = static_cast<float>(1.0 / fx);
   const int v0 = tile_row * kTile, v1 = std::min(H, v0 + kTile);
-  const Eigen::Matrix3f Rf = ctx.R.cast<float>();
   std::vector<Plane> planes(4);
-  Hit hit, tmp;
   for (int u0 = 0; u0 < W; u0 += kTile) {
     const int u1 = std::min(W, u0 + kTile);
     // Tile frustum from its (slightly enlarged) corner rays.
@@ -260,31 +448,8 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
     }
     world.bvh().queryFrustum(planes, cand);
     order.clear();
-    auto add = [&](const Primitive& p, const Eigen::AlignedBox3d& box, int id) {
-      Candidate k;
-      k.min_dist = box.exteriorDistance(ctx.o);
-      k.prim = id;
-      if (p.type == PrimitiveType::Quad) {
-        k.kind = 1;
-        k.a = p.normal;
-        k.b = p.e1 / p.len1;
-        k.c = p.e2 / p.len2;
-        k.k0 = p.normal.dot(p.p0 - ctx.o);
-        k.k1 = (ctx.o - p.p0).dot(k.b);
-        k.k2 = (ctx.o - p.p0).dot(k.c);
-        k.k3 = p.len1;
-        k.k4 = p.len2;
-      } else if (p.type == PrimitiveType::Triangle) {
-        const Vec3 tv = ctx.o - p.p0;
-        k.kind = 2;
-        k.a = p.e2.cross(p.e1);
-        k.b = p.e2.cross(tv);
-        k.c = tv.cross(p.e1);
-        k.k0 = p.e2.dot(k.c);
-      }
-      order.push_back(k);
-    };
-    for (int idx : cand) add(prims[idx], prims[idx].bounds(), idx);
+    for (int idx : cand)
+      for (int j = ctx.first[idx]; j < ctx.first[idx + 1]; ++j) order.push_back(ctx.table[j]);
     for (std::size_t k = 0; k < ctx.movers.size(); ++k) {
       bool out = false;
       for (const Plane& p : planes) {
@@ -296,7 +461,8 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
           break;
         }
       }
-      if (!out) add(ctx.movers[k], ctx.mover_bounds[k], -1 - static_cast<int>(k));
+      if (!out)
+        for (int j = ctx.mover_first[k]; j < ctx.mover_first[k + 1]; ++j) order.push_back(ctx.mover_table[j]);
     }
     std::sort(order.begin(), order.end());
     // A nearest quad that covers the whole tile: every pixel's nearest hit (see coversTile).
@@ -304,108 +470,36 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
       order.resize(1);
       order[0].min_dist = 0.0;
     }
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) castPixel(ctx, order, u, v, hits[(v - v0) * kTile + (u - u0)]);
 
-    for (int v = v0; v < v1; ++v) {
-      std::uint8_t* img_row = ctx.image->ptr<std::uint8_t>(v);
-      float* depth_row = ctx.depth != nullptr ? ctx.depth->ptr<float>(v) : nullptr;
-      for (int u = u0; u < u1; ++u) {
-        const std::size_t pix = static_cast<std::size_t>(v) * W + u;
-        const Eigen::Vector3f& dc = dirs_[pix];
-        Ray ray;
-        ray.o = ctx.o;
-        ray.d = (Rf * dc).cast<double>();
-        const Vec3& d = ray.d;
-        double best = ctx.max_distance;
-        const Candidate* win = nullptr;
-        double win_s = 0.0, win_w = 0.0;
-        for (const Candidate& k : order) {
-          if (k.min_dist >= best) break;
-          if (k.kind == 1) {
-            const double dn = k.a.dot(d);
-            if (std::abs(dn) < 1e-12) continue;
-            const double t = k.k0 / dn;
-            if (!(t > 1e-4 && t < best)) continue;
-            const double sq = k.k1 + t * k.b.dot(d);
-            if (sq < 0.0 || sq > k.k3) continue;
-            const double wq = k.k2 + t * k.c.dot(d);
-            if (wq < 0.0 || wq > k.k4) continue;
-            best = t;
-            win = &k;
-            win_s = sq;
-            win_w = wq;
-          } else if (k.kind == 2) {
-            const double det = k.a.dot(d);
-            if (std::abs(det) < 1e-12) continue;
-            const double inv = 1.0 / det;
-            const double ta = k.b.dot(d) * inv;
-            if (ta < 0.0 || ta > 1.0) continue;
-            const double tb = k.c.dot(d) * inv;
-            if (tb < 0.0 || ta + tb > 1.0) continue;
-            const double t = k.k0 * inv;
-            if (!(t > 1e-4 && t < best)) continue;
-            best = t;
-            win = &k;
-          } else {
-            const Primitive& p = k.prim >= 0 ? prims[k.prim] : ctx.movers[-1 - k.prim];
-            if (intersect(p, ray, 1e-4, best, tmp)) {
-              best = tmp.t;
-              hit = tmp;
-              win = &k;
-            }
-          }
-        }
-        const bool found = win != nullptr;
-        if (found && win->kind != 0) {
-          const Primitive& p = win->prim >= 0 ? prims[win->prim] : ctx.movers[-1 - win->prim];
-          hit.t = best;
-          hit.normal = p.normal;
-          hit.material = p.material;
-          if (win->kind == 1) {
-            hit.u = win_s;
-            hit.v = win_w;
-          } else {
-            const Vec3 q = ray.o + best * d;
-            hit.u = q.x();
-            hit.v = q.y() + 0.37 * q.z();
-          }
-        }
-        float value;
-        if (!found) {
-          value = ctx.sky < 0.f ? 0.f : ctx.sky * (0.85f + 0.15f * std::max(0.f, static_cast<float>(d.z())));
-          if (depth_row != nullptr) depth_row[u] = std::numeric_limits<float>::quiet_NaN();
+    // Shading by 2x2 blocks; then depth, exposure, noise.
+    for (int v = v0; v < v1; v += 2) {
+      for (int u = u0; u < u1; u += 2) {
+        const int nu = std::min(2, u1 - u), nv = std::min(2, v1 - v);
+        const PixelHit* h[4] = {&hits[(v - v0) * kTile + (u - u0)], nullptr, nullptr, nullptr};
+        if (nu > 1) h[1] = h[0] + 1;
+        if (nv > 1) h[2] = h[0] + kTile;
+        if (nu > 1 && nv > 1) h[3] = h[2] + 1;
+        float value[4] = {0.f, 0.f, 0.f, 0.f};
+        const int s = h[0]->surface;
+        if (h[3] != nullptr && s >= 0 && h[1]->surface == s && h[2]->surface == s && h[3]->surface == s) {
+          shadeBlock(ctx, h, value);
         } else {
-          const FrameContext::Shade& m = ctx.shades[hit.material];
-          const Eigen::Vector3f df = d.cast<float>();
-          Eigen::Vector3f n = hit.normal.cast<float>();
-          float ndv = n.dot(df);
-          if (ndv > 0.f) {
-            n = -n;
-          } else {
-            ndv = -ndv;
-          }
-          const float tf = static_cast<float>(hit.t);
-          const Eigen::Vector3f p = ctx.o_f + tf * df;
-          const float footprint = tf * inv_fx / std::max(0.15f, ndv);
-          const float albedo = m.texture->sample(hit.u, hit.v, footprint);
-          float light = ctx.ambient, spec = 0.f;
-          const bool shiny = m.specular > 0.f;
-          addLights4(ctx.light_x, ctx.light_y, ctx.light_z, ctx.light_i, ctx.light_inv_r2, p, n, df,
-                     shiny ? m.shininess_log2 : 0, &light, &spec);
-          spec *= m.specular;
-          if (ctx.sun_intensity > 0.f) {
-            const float ndl = n.dot(ctx.sun);
-            if (ndl > 0.f) {
-              const float lit = m.receives_shadow ? world.shadowMap().lit(p.x(), p.y()) : 1.f;
-              light += ctx.sun_intensity * ndl * lit;
-              if (shiny)
-                spec += m.specular * ctx.sun_intensity * lit * specular(n, ctx.sun - df, m.shininess_log2);
-            }
-          }
-          value = albedo * light + spec;
-          if (depth_row != nullptr) depth_row[u] = static_cast<float>(hit.t * dc.z());
+          for (int k = 0; k < 4; ++k)
+            if (h[k] != nullptr) value[k] = shadePixel(ctx, *h[k]);
         }
-        const float g = value * ctx.grey_scale + noise_[(ctx.noise_offset + pix) & (kNoiseSize - 1)];
-        img_row[u] = static_cast<std::uint8_t>(g <= 0.f ? 0.f : (g >= 255.f ? 255.f : g + 0.5f));
+        for (int k = 0; k < 4; ++k) {
+          if (h[k] == nullptr) continue;
+          const int pu = u + (k & 1), pv = v + (k >> 1);
+          const std::size_t pix = static_cast<std::size_t>(pv) * W + pu;
+          if (ctx.depth != nullptr)
+            ctx.depth->ptr<float>(pv)[pu] = h[k]->found ? static_cast<float>(h[k]->t * dirs_[pix].z())
+                                                        : std::numeric_limits<float>::quiet_NaN();
+          const float g = value[k] * ctx.grey_scale + noise_[(ctx.noise_offset + pix) & (kNoiseSize - 1)];
+          ctx.image->ptr<std::uint8_t>(pv)[pu] =
+              static_cast<std::uint8_t>(g <= 0.f ? 0.f : (g >= 255.f ? 255.f : g + 0.5f));
+        }
       }
     }
   }

@@ -127,7 +127,24 @@ Texture Texture::generate(TextureStyle style, double tile_size, double mean, dou
     cv::resize(level, half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
     level = half;
   }
+  t.buildBlocked();
   return t;
+}
+
+void Texture::buildBlocked() {
+  blocked_.clear();
+  offset_.clear();
+  log2n_.clear();
+  for (const cv::Mat& img : levels_) {
+    int log2n = 0;
+    while ((1 << log2n) < img.cols) ++log2n;
+    offset_.push_back(blocked_.size());
+    log2n_.push_back(log2n);
+    blocked_.resize(blocked_.size() + static_cast<std::size_t>(img.rows) * img.cols);
+    std::uint8_t* out = blocked_.data() + offset_.back();
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) out[blockedIndex(x, y, log2n)] = img.at<std::uint8_t>(y, x);
+  }
 }
 
 }  // namespace sim

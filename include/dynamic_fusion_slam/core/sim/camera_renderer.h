@@ -5,9 +5,13 @@
  * The camera frame is an optical frame (z forward, x right, y down); pixel (u, v) looks
  * along ((u - cx)/fx, (v - cy)/fy, 1). Rendering is tiled (16x16 px): each tile queries the
  * world BVH with its frustum once, sorts the candidates by distance and casts every pixel
- * only against them (exact nearest hit). Shading: albedo (mip-mapped procedural texture)
- * times (ambient + point lights with 1/(1 + d^2/r^2) falloff + sun with ground shadow map)
- * plus Blinn-Phong specular on shiny materials, times exposure, plus Gaussian pixel noise.
+ * only against them (exact nearest hit). The camera-dependent terms of every primitive are
+ * computed once per frame; boxes are cast as their (up to three) faces towards the camera.
+ * Shading: albedo (mip-mapped procedural texture, per pixel) times (ambient + point lights
+ * with 1/(1 + d^2/r^2) falloff + sun with ground shadow map) plus Blinn-Phong specular on
+ * shiny materials, times exposure, plus Gaussian pixel noise. The lighting (not the albedo)
+ * is evaluated once per 2x2 pixel block, at the block centre, when the four pixels see the
+ * same planar face; otherwise per pixel. Depth is exact per pixel.
  */
 #pragma once
 
@@ -40,8 +44,20 @@ class CameraRenderer {
  private:
   struct FrameContext;
   struct Candidate;
+  struct PixelHit;
   void renderTileRow(const FrameContext& ctx, int tile_row, std::vector<int>& scratch,
-                     std::vector<Candidate>& order) const;
+                     std::vector<Candidate>& order, std::vector<PixelHit>& hits) const;
+  /// Nearest hit of pixel (u, v) among the tile's candidates (sorted by distance).
+  void castPixel(const FrameContext& ctx, const std::vector<Candidate>& order, int u, int v, PixelHit& out) const;
+  /// Grey value before exposure and noise of one pixel, lit at its own point.
+  float shadePixel(const FrameContext& ctx, const PixelHit& h) const;
+  /// Grey values of a 2x2 block on one planar face, lit once at the block centre.
+  void shadeBlock(const FrameContext& ctx, const PixelHit* const h[4], float value[4]) const;
+  /// Append the camera-centre-dependent candidates of primitive p (id: static index, or
+  /// -1 - mover index) seen from o: one per quad / triangle / curved primitive, and the faces
+  /// of a box that face o (all six when o is inside). surface_base + position = face id.
+  static void appendCandidates(const Primitive& p, int id, const Vec3& o, int surface_base,
+                               std::vector<Candidate>& out);
   /// True when order[0] is a quad that is the nearest hit of every pixel of the tile
   /// [ua, ub] x [va, vb] (inclusive pixel bounds); order sorted by distance.
   bool coversTile(const FrameContext& ctx, const std::vector<Candidate>& order, int ua, int ub, int va,

@@ -5,6 +5,10 @@
  * Generated once from a seeded RNG: multi-octave value noise, blobs, bricks/edges (plenty of
  * corners for FAST/KLT), or smooth low-contrast paint. Sampled by surface coordinates in
  * metres with bilinear filtering at the mip level that matches the pixel footprint.
+ *
+ * For sampling, every level is also kept in 8x8-texel blocks of 64 bytes (one cache line):
+ * a bilinear fetch and the fetches of neighbouring pixels then touch one or two lines,
+ * whatever the direction in which the image rows cross the texture.
  */
 #pragma once
 
@@ -31,12 +35,26 @@ class Texture {
                           std::mt19937_64& rng, int resolution = 256);
   /// Albedo at surface coordinates (u, v) [m]; footprint = metres covered by one pixel.
   /// Inline: the camera renderer calls it once per pixel.
-  float sample(double u, double v, double footprint) const;
+#if defined(__GNUC__)
+  __attribute__((always_inline))
+#endif
+  inline float sample(double u, double v, double footprint) const;
   int levels() const { return static_cast<int>(levels_.size()); }
   const cv::Mat& level(int k) const { return levels_[k]; }
 
  private:
+  /// Texel (x, y) of a level of side 2^log2n stored in blocks of side 2^bs (bs = min(3, log2n)).
+  static std::size_t blockedIndex(int x, int y, int log2n) {
+    const int bs = std::min(3, log2n), bm = (1 << bs) - 1;
+    return (static_cast<std::size_t>(((y >> bs) << (log2n - bs)) + (x >> bs)) << (2 * bs)) +
+           static_cast<std::size_t>(((y & bm) << bs) + (x & bm));
+  }
+  void buildBlocked();
+
   std::vector<cv::Mat> levels_;  ///< CV_8UC1 (albedo * 255), square, size res >> k
+  std::vector<std::uint8_t> blocked_;     ///< all levels in blockedIndex() order, level k at offset_[k]
+  std::vector<std::size_t> offset_;       ///< start of each level in blocked_
+  std::vector<int> log2n_;                ///< log2 of each level's side
   double texels_per_metre_ = 1.0;
 };
 
@@ -52,8 +70,9 @@ inline float Texture::sample(double u, double v, double footprint) const {
     const int e = static_cast<int>((bits >> 23) & 0xffu) - 127;
     level = std::min(static_cast<int>(levels_.size()) - 1, e);
   }
-  const cv::Mat& img = levels_[level];
-  const int mask = img.cols - 1;  // n is a power of two: the mask wraps negative coordinates too
+  const int log2n = log2n_[level];
+  const int mask = (1 << log2n) - 1;  // n is a power of two: the mask wraps negative coordinates too
+  const std::uint8_t* img = blocked_.data() + offset_[level];
   // Float texel coordinates: exact to ~1e-3 texel up to |coordinate| ~ 16k texels; beyond
   // (or non-finite) the lookup falls back to double to stay exact.
   const double scale = texels_per_metre_ / (1 << level);
@@ -78,10 +97,10 @@ inline float Texture::sample(double u, double v, double footprint) const {
   }
   const int x0 = static_cast<int>(iu & mask), y0 = static_cast<int>(iv & mask);
   const int x1 = (x0 + 1) & mask, y1 = (y0 + 1) & mask;
-  const std::uint8_t* r0 = img.data + img.step[0] * static_cast<std::size_t>(y0);
-  const std::uint8_t* r1 = img.data + img.step[0] * static_cast<std::size_t>(y1);
-  const float a = r0[x0] + (static_cast<float>(r0[x1]) - r0[x0]) * tx;
-  const float b = r1[x0] + (static_cast<float>(r1[x1]) - r1[x0]) * tx;
+  const float t00 = img[blockedIndex(x0, y0, log2n)], t10 = img[blockedIndex(x1, y0, log2n)];
+  const float t01 = img[blockedIndex(x0, y1, log2n)], t11 = img[blockedIndex(x1, y1, log2n)];
+  const float a = t00 + (t10 - t00) * tx;
+  const float b = t01 + (t11 - t01) * tx;
   return (a + (b - a) * ty) * (1.f / 255.f);
 }
 
