@@ -214,7 +214,27 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
   // --- registration -----------------------------------------------------------------------
   const auto t3 = Clock::now();
   const Pose3 initial = pose_ * guess;
-  r.registration = registerFeatures(feats, map_.map(), initial, opt_.registration);
+  const bool good_guess = have_guess && (prediction != nullptr || have_velocity_);
+  auto plausible = [&](const RegistrationResult& reg) {
+    const Pose3 corr = initial.inverse() * reg.T_target_source;
+    return reg.ok && isRigid(reg.T_target_source) && corr.translation().norm() <= opt_.max_correction_translation &&
+           logSO3(corr.linear()).norm() <= opt_.max_correction_rotation_deg * M_PI / 180.0;
+  };
+  if (opt_.fine_start_with_guess && good_guess) {
+    RegistrationOptions fine = opt_.registration;
+    fine.initial_correspondence_distance = fine.max_correspondence_distance;
+    fine.initial_point_to_plane = fine.max_point_to_plane;
+    r.registration = registerFeatures(feats, map_.map(), initial, fine);
+    if (!plausible(r.registration)) {
+      const RegistrationResult first = r.registration;
+      r.registration = registerFeatures(feats, map_.map(), initial, opt_.registration);
+      r.registration.search_ms += first.search_ms;
+      r.registration.solve_ms += first.solve_ms;
+      appendNote(&r.note, "fine-start registration failed: coarse-to-fine again");
+    }
+  } else {
+    r.registration = registerFeatures(feats, map_.map(), initial, opt_.registration);
+  }
   if (r.registration.ok && map_needs_redeskew_ && dt > 0.0) {
     // First velocity: deskew the first sweep (and this one, if its translation was unknown)
     // again with it, rebuild the map, register again.

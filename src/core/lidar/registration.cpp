@@ -247,10 +247,14 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
   bool searched_at_final = false;
   Mat6 H = Mat6::Zero();
   double wsq = 0, dof = 0, sq = 0;
+  // Initial gates no wider than the final ones: no coarse stage, the final gates from the start.
+  const bool schedule = opt.initial_correspondence_distance > opt.max_correspondence_distance ||
+                        opt.initial_point_to_plane > opt.max_point_to_plane;
+  bool converged_on_these = false;  // the last solve converged on the current correspondences
   for (int it = 0; it < opt.max_iterations; ++it) {
     int ne = 0, np = 0;
     const double half = std::max(1.0, 0.5 * (opt.max_iterations - 1));
-    const double f = std::min(1.0, it / half);
+    const double f = schedule ? std::min(1.0, it / half) : 1.0;
     auto sched = [f](double a, double b) { return std::exp((1.0 - f) * std::log(a) + f * std::log(b)); };
     const double gate = sched(std::max(opt.initial_correspondence_distance, opt.max_correspondence_distance),
                               opt.max_correspondence_distance);
@@ -270,6 +274,9 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
       T_searched = T;
       searched_at_final = f >= 1.0;
     }
+    // The same correspondences and a converged solve: solving again gives the same optimum.
+    if (reuse && converged_on_these) break;
+    converged_on_these = false;
     res.iterations = it + 1;
     if (static_cast<int>(cs.size()) < opt.min_correspondences) {
       std::ostringstream s;
@@ -298,6 +305,7 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     res.solve_ms += msSince(tsolve);
+    converged_on_these = summary.termination_type == ceres::CONVERGENCE;
     Pose3 Tn = Pose3::Identity();
     Tn.linear() = Eigen::Quaterniond(qv[3], qv[0], qv[1], qv[2]).normalized().toRotationMatrix();
     Tn.translation() = Vec3(tv[0], tv[1], tv[2]);
@@ -317,6 +325,7 @@ RegistrationResult registerFeatures(const FeatureSet& source, const FeatureMap& 
       Tn.linear() = initial.linear() * expSO3(kept.tail<3>());
       Tn.translation() = initial.translation() + initial.linear() * kept.head<3>();
       H = hessianAt(cs, Tn, *loss, &wsq, &dof, &sq);
+      converged_on_these = false;  // remapped: not the solver's optimum
     }
     const Pose3 step = T.inverse() * Tn;
     T = Tn;

@@ -39,6 +39,10 @@ struct LidarOdometryOptions {
   double max_correction_translation = 2.0;  ///< [m] solution this far from the guess: rejected
   double max_correction_rotation_deg = 30.0;  ///< [deg]
   double max_time_gap = 1.0;            ///< [s] longer gap: constant-velocity guess reset to 0
+  /// With a motion guess (prediction or constant velocity) register at the final gates from
+  /// the first iteration (no coarse stage); the coarse-to-fine schedule runs again when that
+  /// fails or moves implausibly far.
+  bool fine_start_with_guess = true;
   bool want_registered_scan = false;    ///< build LidarResult::registered_scan (costs a voxel pass)
   double scan_voxel = 0.2;              ///< [m] voxel of the registered scan
   std::string validate() const;         ///< empty when valid, otherwise every problem
