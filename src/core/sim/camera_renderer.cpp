@@ -331,10 +331,18 @@ void CameraRenderer::castPixel(const FrameContext& ctx, const std::vector<Candid
     } else if (k.kind == 2) {
       const double det = k.a.dot(d);
       if (std::abs(det) < 1e-12) continue;
+      // Reject without the division first: ta = na / det in [0, 1], tb = nb / det >= 0 and
+      // ta + tb <= 1, with a relative slack so that the exact tests below decide the edges.
+      const double na = k.b.dot(d), nb = k.c.dot(d), slack = 1e-9 * std::abs(det);
+      if (det > 0.0 ? (na < -slack || nb < -slack || na + nb > det + slack)
+                    : (na > slack || nb > slack || na + nb < det - slack))
+        continue;
+      // ... and t = k0 / det in (0, best).
+      if (!(k.k0 * det > 0.0) || std::abs(k.k0) > best * std::abs(det) * (1.0 + 1e-9)) continue;
       const double inv = 1.0 / det;
-      const double ta = k.b.dot(d) * inv;
+      const double ta = na * inv;
       if (ta < 0.0 || ta > 1.0) continue;
-      const double tb = k.c.dot(d) * inv;
+      const double tb = nb * inv;
       if (tb < 0.0 || ta + tb > 1.0) continue;
       const double t = k.k0 * inv;
       if (!(t > 1e-4 && t < best)) continue;
