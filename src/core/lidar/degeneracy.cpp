@@ -18,6 +18,10 @@ std::string DegeneracyOptions::validate() const {
   }
   if (!(degenerate_variance > 0.0)) s << "degenerate_variance must be > 0; ";
   if (!(min_residual_sigma > 0.0)) s << "min_residual_sigma must be > 0; ";
+  if (!(variance_scale_translation >= 1.0) || !std::isfinite(variance_scale_translation) ||
+      !(variance_scale_rotation >= 1.0) || !std::isfinite(variance_scale_rotation)) {
+    s << "variance scales must be finite and >= 1; ";
+  }
   if (!(floor_translation_sigma >= 0.0) || !(floor_rotation_sigma >= 0.0)) {
     s << "covariance floors must be >= 0; ";
   }
@@ -98,7 +102,8 @@ Mat6 covarianceFromHessian(const DegeneracyAnalysis& a, double residual_sigma, c
   const Mat6 Sn = a.eigenvectors * var.asDiagonal() * a.eigenvectors.transpose();
   Vec6 dvec;
   const double L = a.length_scale;
-  dvec << 1, 1, 1, 1.0 / L, 1.0 / L, 1.0 / L;
+  const double kt = std::sqrt(opt.variance_scale_translation), kr = std::sqrt(opt.variance_scale_rotation);
+  dvec << kt, kt, kt, kr / L, kr / L, kr / L;  // the scales and the normalisation in one
   const Mat6 D = dvec.asDiagonal();
   Mat6 S = D * Sn * D;
   S.topLeftCorner<3, 3>() += Mat3::Identity() * opt.floor_translation_sigma * opt.floor_translation_sigma;

@@ -45,6 +45,8 @@ std::string LidarOdometryOptions::validate() const {
   }
   if (!(max_time_gap > 0.0)) s << "max_time_gap must be > 0; ";
   if (!(scan_voxel >= 0.0)) s << "scan_voxel must be >= 0; ";
+  if (!(deskew_accel_gain >= 0.0) || !std::isfinite(deskew_accel_gain)) s << "deskew_accel_gain must be finite and >= 0; ";
+  if (!(accel_mean_time > 0.0) || !std::isfinite(accel_mean_time)) s << "accel_mean_time must be finite and > 0; ";
   return s.str();
 }
 
@@ -72,7 +74,25 @@ void LidarOdometry::reset() {
   last_rel_ = Pose3::Identity();
   last_dt_ = 0.0;
   dropouts_ = 0;
+  have_accel_mean_ = false;
+  accel_mean_ = Vec3::Zero();
 }
+
+namespace {
+/// Mean specific force of the finite samples of @p imu in [t0, t1], rotated by @p R; false if none.
+bool meanAccel(const std::vector<ImuSample>& imu, double t0, double t1, const Mat3& R, Vec3* mean) {
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (const auto& s : imu) {
+    if (!(s.t >= t0 && s.t <= t1) || !s.accel.allFinite()) continue;
+    sum += s.accel;
+    ++n;
+  }
+  if (n == 0) return false;
+  *mean = R * (sum / n);
+  return true;
+}
+}  // namespace
 
 bool LidarOdometry::deskewSweep(OrganizedScan* scan, const std::vector<ImuSample>* imu, const Pose3* motion,
                                 std::string* imu_why) const {
@@ -281,6 +301,23 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
   r.measurement.valid = true;
   r.measurement.pose = rel;
   r.measurement.covariance = r.registration.covariance;
+  if (imu != nullptr && prediction == nullptr && dt > 0.0) {
+    // Constant-velocity deskew under acceleration (see deskew_accel_gain).
+    const double t_start = r.measurement.t_start;
+    Vec3 a_now, a_interval;
+    if (meanAccel(*imu, t_start - 0.5 * dt, t_start + 0.5 * dt, opt_.R_lidar_imu, &a_now) &&
+        meanAccel(*imu, t_start, t_end, opt_.R_lidar_imu, &a_interval)) {
+      if (have_accel_mean_) {
+        const Vec3 a = (opt_.deskew_accel_gain * dt * dt) * (a_now - accel_mean_);
+        r.measurement.covariance.topLeftCorner<3, 3>() += a * a.transpose();
+        const double w = std::min(1.0, dt / opt_.accel_mean_time);
+        accel_mean_ = (1.0 - w) * accel_mean_ + w * a_interval;
+      } else {
+        accel_mean_ = a_interval;
+        have_accel_mean_ = true;
+      }
+    }
+  }
   QualityFigures& q = r.measurement.quality;
   q.feature_count = static_cast<int>(feats.edges->size() + feats.planes->size());
   q.tracked_count = r.registration.edge_correspondences + r.registration.plane_correspondences;

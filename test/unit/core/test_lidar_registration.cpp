@@ -141,13 +141,25 @@ TEST(LidarDegeneracy, HandMadeHessian) {
   EXPECT_DOUBLE_EQ(a.degeneracy, 1.0);
   EXPECT_NEAR(std::abs(a.degenerate_direction.x()), 1.0, 1e-9);
   const Mat6 C = covarianceFromHessian(a, 0.02, o);
-  // sigma^2 H^-1 (degenerate direction clamped) plus the systematic floor per axis.
+  // k_t sigma^2 H^-1 (the degenerate direction clamped before the scale) plus the floor per
+  // axis; k_r on the rotation.
   const double ft = o.floor_translation_sigma * o.floor_translation_sigma;
-  EXPECT_NEAR(C(0, 0), o.degenerate_variance + ft, 1e-6);
-  EXPECT_NEAR(C(1, 1), 0.02 * 0.02 / 1000.0 + ft, 1e-12);
+  const double fr = o.floor_rotation_sigma * o.floor_rotation_sigma;
+  const double kt = o.variance_scale_translation, kr = o.variance_scale_rotation;
+  EXPECT_GT(kt, 1.0);
+  EXPECT_GT(kr, 1.0);
+  EXPECT_NEAR(C(0, 0), kt * o.degenerate_variance + ft, 1e-6);
+  EXPECT_NEAR(C(1, 1), kt * 0.02 * 0.02 / 1000.0 + ft, 1e-12);
+  EXPECT_NEAR(C(4, 4), kr * 0.02 * 0.02 / 1000.0 + fr, 1e-12);
   DegeneracyOptions no_floor = o;
   no_floor.floor_translation_sigma = no_floor.floor_rotation_sigma = 0.0;
+  no_floor.variance_scale_translation = no_floor.variance_scale_rotation = 1.0;
   EXPECT_NEAR(covarianceFromHessian(a, 0.02, no_floor)(1, 1), 0.02 * 0.02 / 1000.0, 1e-12);
+  DegeneracyOptions bad_scale = o;
+  bad_scale.variance_scale_rotation = 0.5;
+  EXPECT_NE(bad_scale.validate(), "");
+  bad_scale.variance_scale_rotation = std::numeric_limits<double>::infinity();
+  EXPECT_NE(bad_scale.validate(), "");
   Vec6 d = Vec6::Ones();
   const Vec6 p = a.projector * d;
   EXPECT_NEAR(p(0), 0.0, 1e-12);

@@ -8,8 +8,13 @@
  * the points): x_n = (d_trans, L * d_rot) [m], H_n = D H D with D = diag(1,1,1,1/L,1/L,1/L).
  * A direction (eigenvector of H_n) is degenerate when its eigenvalue is below
  * degenerate_ratio * lambda_max (Zhang, Kaess, Singh 2016, with a relative threshold).
- *  - Covariance: sigma^2 H^-1 with sigma^2 the residual variance; the information of
- *    degenerate directions is clamped to 1/degenerate_variance so they show as LARGE variance.
+ *  - Covariance: K^1/2 (sigma^2 H^-1) K^1/2 with sigma^2 the residual variance and
+ *    K = diag(k_t, k_t, k_t, k_r, k_r, k_r) the variance scales; the information of degenerate
+ *    directions is clamped to 1/degenerate_variance (before the scales) so they show as LARGE
+ *    variance. The scales account for the residuals not being independent (source points share
+ *    map patches, the map carries the noise and deskew errors of its keyframes): sigma^2 H^-1
+ *    alone is ~60 times too small in variance on the simulator, the rotation more than the
+ *    translation.
  *  - Remapping: the projector onto the well-constrained subspace keeps the solution at the
  *    initial guess along the degenerate directions.
  *  - Degeneracy measure in [0,1]: 0 when lambda_min/lambda_max >= well_ratio, 1 when it is
@@ -35,12 +40,17 @@ struct DegeneracyOptions {
   double well_ratio = 3e-2;         ///< eigenvalue / max above this: measure 0
   double degenerate_variance = 1e2; ///< [m^2] (rad^2 * L^2) variance given to degenerate directions
   double min_residual_sigma = 0.01; ///< [m] floor of the residual sigma used to scale H^-1
-  /// Per-axis standard deviations added to sigma^2 H^-1: the systematic errors the residual
-  /// statistics do not show (correlated residuals, map discretisation). Measured on the
-  /// simulator: per-sweep errors of 7.5 mm / 0.15 deg RMS where sigma^2 H^-1 alone said 1.8 mm
-  /// (normalised error squared 74 per dimension).
-  double floor_translation_sigma = 0.008;  ///< [m]
-  double floor_rotation_sigma = 0.0025;    ///< [rad]
+  /// Variance inflation of sigma^2 H^-1 (dimensionless, >= 1) for the translation (k_t) and
+  /// the rotation (k_r): the residuals are correlated, so the Hessian overstates the
+  /// information. Calibrated with test_lidar_sim_consistency on indoor_hall (fault-free, IMU
+  /// deskew): NEES/dof of sigma^2 H^-1 alone 60, per axis ~17 (translation) and ~78 (rotation).
+  double variance_scale_translation = 20.0;
+  double variance_scale_rotation = 80.0;
+  /// Per-axis standard deviations added to the scaled covariance (a small safety margin; it
+  /// used to be 8 mm / 0.0025 rad standing in for the missing variance_scale, which made the
+  /// covariance ~3x too large in variance on fault-free data and blind to the scan geometry).
+  double floor_translation_sigma = 0.001;  ///< [m]
+  double floor_rotation_sigma = 0.0002;    ///< [rad]
   std::string validate() const;     ///< empty when valid
 };
 
@@ -60,7 +70,8 @@ struct DegeneracyAnalysis {
 DegeneracyAnalysis analyseHessian(const Mat6& H, double L, const DegeneracyOptions& opt);
 
 /**
- * Covariance (trans, rot) = sigma^2 H^-1 with the degenerate directions' information clamped;
+ * Covariance (trans, rot) = K^1/2 sigma^2 H^-1 K^1/2 (+ the floors) with the degenerate
+ * directions' information clamped (file comment);
  * @p residual_sigma [m] is floored at opt.min_residual_sigma. Always symmetric positive definite.
  */
 Mat6 covarianceFromHessian(const DegeneracyAnalysis& a, double residual_sigma,

@@ -43,6 +43,13 @@ struct LidarOdometryOptions {
   /// the first iteration (no coarse stage); the coarse-to-fine schedule runs again when that
   /// fails or moves implausibly far.
   bool fine_start_with_guess = true;
+  /// Covariance of the constant-velocity deskew error: without a prediction the translation
+  /// over a sweep is the previous one, so a measurement misses about this share of the change
+  /// of motion a dt^2 (measured 0.7-0.9 on the simulator), with a the accelerometer's deviation
+  /// from its running mean around t_start (LiDAR frame). Adds (gain dt^2)^2 a a^T to the
+  /// translation covariance when IMU samples are given and no prediction; 0: off.
+  double deskew_accel_gain = 0.9;
+  double accel_mean_time = 2.0;         ///< [s] time constant of the accelerometer's running mean
   bool want_registered_scan = false;    ///< build LidarResult::registered_scan (costs a voxel pass)
   double scan_voxel = 0.2;              ///< [m] voxel of the registered scan
   std::string validate() const;         ///< empty when valid, otherwise every problem
@@ -114,6 +121,8 @@ class LidarOdometry {
   Pose3 last_rel_ = Pose3::Identity();
   double last_dt_ = 0.0;
   int dropouts_ = 0;
+  bool have_accel_mean_ = false;
+  Vec3 accel_mean_ = Vec3::Zero();      ///< running mean of the specific force, LiDAR frame [m/s^2]
   // The first sweep is mapped before its translation is known; it is kept raw (with the IMU
   // samples that deskewed its rotation) to be deskewed again and the map rebuilt once the
   // first registration gives a velocity.
