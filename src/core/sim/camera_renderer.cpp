@@ -108,8 +108,9 @@ struct CameraRenderer::FrameContext {
   }
 };
 
-CameraRenderer::CameraRenderer(const CameraIntrinsics& intr, double pixel_noise, int threads, std::uint64_t seed)
-    : intrinsics_(intr), threads_(std::max(1, threads)), rng_(seed) {
+CameraRenderer::CameraRenderer(const CameraIntrinsics& intr, double pixel_noise, int threads, std::uint64_t seed,
+                               bool block_shading)
+    : intrinsics_(intr), threads_(std::max(1, threads)), block_shading_(block_shading), rng_(seed) {
   dirs_.resize(static_cast<std::size_t>(intr.width) * intr.height);
   for (int v = 0; v < intr.height; ++v)
     for (int u = 0; u < intr.width; ++u)
@@ -491,7 +492,7 @@ void CameraRenderer::renderTileRow(const FrameContext& ctx, int tile_row, std::v
         if (nu > 1 && nv > 1) h[3] = h[2] + 1;
         float value[4] = {0.f, 0.f, 0.f, 0.f};
         const int s = h[0]->surface;
-        if (h[3] != nullptr && s >= 0 && h[1]->surface == s && h[2]->surface == s && h[3]->surface == s) {
+        if (block_shading_ && h[3] != nullptr && s >= 0 && h[1]->surface == s && h[2]->surface == s && h[3]->surface == s) {
           shadeBlock(ctx, h, value);
         } else {
           for (int k = 0; k < 4; ++k)

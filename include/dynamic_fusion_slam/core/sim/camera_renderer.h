@@ -9,9 +9,10 @@
  * computed once per frame; boxes are cast as their (up to three) faces towards the camera.
  * Shading: albedo (mip-mapped procedural texture, per pixel) times (ambient + point lights
  * with 1/(1 + d^2/r^2) falloff + sun with ground shadow map) plus Blinn-Phong specular on
- * shiny materials, times exposure, plus Gaussian pixel noise. The lighting (not the albedo)
- * is evaluated once per 2x2 pixel block, at the block centre, when the four pixels see the
- * same planar face; otherwise per pixel. Depth is exact per pixel.
+ * shiny materials, times exposure, plus Gaussian pixel noise. With block_shading, the
+ * lighting (not the albedo, depth or sun shadow) is evaluated once per 2x2 pixel block, at
+ * the block centre, when the four pixels see the same planar face (off by default: at
+ * 320x240 it made the RGB-D odometry of test_visual_rgbd_sim_drift drift 7.7 % instead of 5.7 %).
  */
 #pragma once
 
@@ -30,8 +31,10 @@ namespace sim {
 
 class CameraRenderer {
  public:
-  /// pixel_noise: sigma in grey levels; threads: rendering threads (>= 1).
-  CameraRenderer(const CameraIntrinsics& intrinsics, double pixel_noise, int threads, std::uint64_t seed);
+  /// pixel_noise: sigma in grey levels; threads: rendering threads (>= 1); block_shading:
+  /// light 2x2 blocks on one planar face once (approximate, faster; see the file comment).
+  CameraRenderer(const CameraIntrinsics& intrinsics, double pixel_noise, int threads, std::uint64_t seed,
+                 bool block_shading = false);
 
   /// Render the view of optical frame T_world_camera at time t (moving objects at t).
   /// image: CV_8UC1; depth (optional): CV_32FC1 optical-axis depth [m], NaN where nothing
@@ -65,6 +68,7 @@ class CameraRenderer {
 
   CameraIntrinsics intrinsics_;
   int threads_;
+  bool block_shading_ = false;
   std::vector<Eigen::Vector3f> dirs_;  ///< unit ray directions in the camera frame, row-major
   std::vector<float> noise_;           ///< N(0, pixel_noise^2) table, size power of two
   std::mt19937_64 rng_;
