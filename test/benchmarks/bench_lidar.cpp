@@ -5,6 +5,8 @@
 // different load, every sweep is followed by a fixed reference workload (sorting and 3x3
 // eigen solves, a few ms) timed the same way: "ratio" is front-end CPU / reference CPU
 // (medians), which cancels a slower or busier core to first order. The load average is printed.
+// The 16- and 32-ring runs are made twice back to back: coarse-to-fine registration on every
+// sweep (the schedule before fine_start_with_guess) and the default.
 // Usage: bench_lidar [sweeps=200]
 #include "dynamic_fusion_slam/core/lidar/lidar_odometry.h"
 
@@ -77,7 +79,7 @@ Stats stats(std::vector<double> v) {
   return s;
 }
 
-void runSynthetic(int rings, double fov_min, double fov_max, int sweeps) {
+void runSynthetic(int rings, double fov_min, double fov_max, int sweeps, bool fine_start) {
   const auto world = dfs_test::roomWorld();
   dfs_test::SensorModel s;
   s.rings = rings;
@@ -89,6 +91,7 @@ void runSynthetic(int rings, double fov_min, double fov_max, int sweeps) {
   o.preprocess.num_rings = rings;
   o.preprocess.vertical_fov_min_deg = fov_min;
   o.preprocess.vertical_fov_max_deg = fov_max;
+  o.fine_start_with_guess = fine_start;
   if (const char* e = std::getenv("BENCH_PLANES")) o.features.max_planes_per_sector = std::atoi(e);
   if (const char* e = std::getenv("BENCH_EDGES")) o.features.max_edges_per_sector = std::atoi(e);
   LidarOdometry odo(o);
@@ -138,8 +141,10 @@ void runSynthetic(int rings, double fov_min, double fov_max, int sweeps) {
     const Stats st = stats(v);
     std::printf("  %-14s median %7.2f ms  p99 %7.2f ms  max %7.2f ms\n", name, st.median, st.p99, st.max);
   };
-  std::printf("%d rings x 1800 columns (%d points/sweep), %d sweeps, %d valid, position RMSE %.3f m (unaligned)\n",
-              rings, rings * 1800, sweeps, valid, std::sqrt(sq / std::max(1, valid)));
+  std::printf("%d rings x 1800 columns (%d points/sweep), %s, %d sweeps, %d valid, position RMSE %.3f m (unaligned)\n",
+              rings, rings * 1800,
+              fine_start ? "fine start with a motion guess (default)" : "coarse-to-fine every sweep (before)", sweeps,
+              valid, std::sqrt(sq / std::max(1, valid)));
   line("preprocess", pre);
   line("deskew", desk);
   line("features", feat);
@@ -202,8 +207,11 @@ void runKitti() {
 
 int main(int argc, char** argv) {
   const int sweeps = argc > 1 ? std::max(10, std::atoi(argv[1])) : 200;
-  runSynthetic(16, -15.0, 15.0, sweeps);
-  runSynthetic(32, -30.67, 10.67, sweeps);
+  // Both registration schedules back to back under the same load: the coarse-to-fine
+  // schedule on every sweep (LidarOdometryOptions::fine_start_with_guess = false, as before)
+  // and the default fine start whenever a motion guess exists.
+  for (const bool fine : {false, true}) runSynthetic(16, -15.0, 15.0, sweeps, fine);
+  for (const bool fine : {false, true}) runSynthetic(32, -30.67, 10.67, sweeps, fine);
   runKitti();
   return 0;
 }
