@@ -110,6 +110,12 @@ void applyLidarConfig(const dynamic_fusion_slam::LidarConfig& c,
   o.registration.degeneracy.well_ratio = c.well_ratio;
   o.registration.degeneracy.degenerate_variance = c.degenerate_variance;
   o.registration.degeneracy.min_residual_sigma = c.min_residual_sigma;
+  o.registration.degeneracy.variance_scale_translation = c.variance_scale_translation;
+  o.registration.degeneracy.variance_scale_rotation = c.variance_scale_rotation;
+  o.registration.degeneracy.floor_translation_sigma = c.floor_translation_sigma;
+  o.registration.degeneracy.floor_rotation_sigma = c.floor_rotation_sigma;
+  o.deskew_accel_gain = c.deskew_accel_gain;
+  o.fine_start_with_guess = c.fine_start_with_guess;
   o.max_correction_translation = c.max_correction_translation;
   o.max_correction_rotation_deg = c.max_correction_rotation_deg;
   o.scan_voxel = c.scan_voxel;

@@ -68,4 +68,12 @@ TEST(LidarParameters, ReconfigureIsCleanedAndAcceptedByTheCore) {
   EXPECT_EQ(lo.validate(), "");
   EXPECT_DOUBLE_EQ(lo.preprocess.min_range, 5.0);
   EXPECT_DOUBLE_EQ(lo.registration.max_correspondence_distance, 2.0);
+  // The covariance calibration and the registration schedule are the core's defaults.
+  const core::lidar::LidarOdometryOptions d;
+  EXPECT_DOUBLE_EQ(lo.registration.degeneracy.variance_scale_translation, d.registration.degeneracy.variance_scale_translation);
+  EXPECT_DOUBLE_EQ(lo.registration.degeneracy.variance_scale_rotation, d.registration.degeneracy.variance_scale_rotation);
+  EXPECT_DOUBLE_EQ(lo.registration.degeneracy.floor_translation_sigma, d.registration.degeneracy.floor_translation_sigma);
+  EXPECT_DOUBLE_EQ(lo.registration.degeneracy.floor_rotation_sigma, d.registration.degeneracy.floor_rotation_sigma);
+  EXPECT_DOUBLE_EQ(lo.deskew_accel_gain, d.deskew_accel_gain);
+  EXPECT_EQ(lo.fine_start_with_guess, d.fine_start_with_guess);
 }
