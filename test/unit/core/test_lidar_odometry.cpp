@@ -275,3 +275,60 @@ TEST(LidarOdometrySequence, GyroDeskewIncludingTheFirstSweepBeatsNoDeskew) {
   EXPECT_LT(cv.max_err, 0.03);
   EXPECT_GT(raw.max_err, imu.max_err);
 }
+
+namespace {
+/// 1 m/s along x for 10 sweeps, then the sensor is displaced by @p jump [m] along y between
+/// two sweeps (the constant-velocity guess is off by that much), then 10 more sweeps.
+/// Returns the worst position error after the jump (inf if a sweep was invalid).
+double runJump(double jump, bool fine_start, std::string* notes) {
+  const auto world = dfs_test::roomWorld();
+  dfs_test::SensorModel s;
+  s.noise = 0.003;
+  auto truth = [&](double t) {
+    return dfs_test::makePose(-3.0 + 1.0 * t, -1.0 + (t > 1.09995 ? jump : 0.0), 0.0, 0.0);
+  };
+  LidarOdometryOptions o;
+  o.fine_start_with_guess = fine_start;
+  LidarOdometry odo(o);
+  Pose3 first_end = Pose3::Identity();
+  double worst = 0.0;
+  for (int k = 0; k < 21; ++k) {
+    const double t0 = 0.1 * k;
+    s.seed = 40 + k;
+    const auto sw = dfs_test::simulateSweep(world, s, [&](double tau) { return truth(t0 + tau); }, t0);
+    const LidarResult r = odo.process(sw);
+    const double t_end = t0 + 0.1 * 1799 / 1800;
+    if (k == 0) {
+      first_end = truth(t_end);
+      continue;
+    }
+    if (!r.note.empty()) *notes += r.note + "; ";
+    if (!r.valid) return std::numeric_limits<double>::infinity();
+    if (t0 > 1.05) {
+      worst = std::max(worst, ((first_end.inverse() * truth(t_end)).inverse() * r.pose_odom).translation().norm());
+    }
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(LidarOdometrySequence, FineStartFallsBackToCoarseToFineOnABadGuess) {
+  // A sideways teleport between two sweeps: the constant-velocity guess is off by the jump for
+  // one sweep and by the jump the other way for the next. 0.1 m is within the final gates; 0.25
+  // m is beyond the final point-to-plane gate (0.15 m), where the fine start must notice (lost
+  // inliers) and fall back. Either way it must end as well as the coarse schedule on every sweep.
+  for (const double jump : {0.1, 0.25}) {
+    std::string notes_fine, notes_coarse;
+    const double fine = runJump(jump, true, &notes_fine);
+    const double coarse = runJump(jump, false, &notes_coarse);
+    std::printf("jump %.2f m: worst error after it %.4f m (fine start) / %.4f m (coarse-to-fine always)%s\n", jump,
+                fine, coarse, notes_fine.find("coarse-to-fine again") != std::string::npos ? ", fell back" : "");
+    // The teleport itself costs up to ~12 cm with either schedule (the next sweep's guess and
+    // deskew are off by the jump as well); what is tested is that the fine start adds nothing.
+    EXPECT_LT(coarse, 0.2) << notes_coarse;
+    EXPECT_LT(fine, coarse + 0.01) << notes_fine;
+    if (jump > 0.15) {
+      EXPECT_NE(notes_fine.find("coarse-to-fine again"), std::string::npos) << notes_fine;
+    }
+  }
+}
