@@ -25,7 +25,11 @@ std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& 
   pnh.param("imu_gyro_random_walk", sw.imu.gyro_random_walk, sw.imu.gyro_random_walk);
   pnh.param("imu_accel_random_walk", sw.imu.accel_random_walk, sw.imu.accel_random_walk);
   pnh.param("use_imu", sw.use_imu, sw.use_imu);
-  pnh.param("chain_span", sw.chain_span, sw.chain_span);
+  pnh.param("chain_span", sw.chain.span, sw.chain.span);
+  pnh.param("chain_max_step", sw.chain.max_step, sw.chain.max_step);
+  pnh.param("chain_max_degeneracy", sw.chain.max_degeneracy, sw.chain.max_degeneracy);
+  pnh.param("chain_lidar_drift", sw.chain.lidar_drift_translation, sw.chain.lidar_drift_translation);
+  pnh.param("chain_visual_drift", sw.chain.visual_drift_translation, sw.chain.visual_drift_translation);
   std::vector<std::string> fused;
   pnh.param("fused_sensors", fused, fused);
   sw.sensors = std::set<std::string>(fused.begin(), fused.end());

@@ -9,10 +9,13 @@
 // is counted in camera frames) with SE(3) alignment.
 //
 //   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b,...] [--trace]
-//                [--cache DIR]
+//                [--cache DIR] [--set NAME=VALUE ...]
+//                [--trace-fine FROM TO]
 // (--trace: once per second the error, the mode and every sensor's weight and state;
+//  --trace-fine: the same, every 0.1 s between FROM and TO [s];
 //  --cache: keep each scenario's recorded inputs in DIR/<name>_<duration>s.log and reuse them,
-//  for repeated experiments on the estimator alone; delete the file after front-end changes)
+//  for repeated experiments on the estimator alone; delete the file after front-end changes;
+//  --set: an estimator parameter, e.g. chain_span=10 or enable_complexity=0, see applySetting)
 // Prints one table per scenario and a summary with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
@@ -41,9 +44,57 @@ struct Config {
   EstimatorOptions options;
 };
 
-std::vector<Config> makeConfigs(const sim::ScenarioOptions& so) {
+/// --set NAME=VALUE: one estimator parameter changed before the configurations are derived
+/// (so enable_* switches only matter to "adaptive", numbers to all). False: unknown name.
+bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
+  const std::size_t eq = kv.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string name = kv.substr(0, eq);
+  const double v = std::atof(kv.c_str() + eq + 1);
+  AdaptiveFusionOptions& a = o->adaptive;
+  const std::map<std::string, double*> reals = {
+      {"chain_span", &o->chain.span}, {"chain_max_step", &o->chain.max_step},
+      {"chain_max_degeneracy", &o->chain.max_degeneracy},
+      {"chain_lidar_drift", &o->chain.lidar_drift_translation},
+      {"chain_visual_drift", &o->chain.visual_drift_translation}, {"odometry_node_interval", &o->odometry_node_interval},
+      {"alpha", &a.alpha}, {"temporal_prior", &a.temporal_prior},
+      {"score_mahalanobis_gain", &a.score_mahalanobis_gain},
+      {"score_entropy_gain", &a.score_entropy_gain}, {"score_failure_gain", &a.score_failure_gain},
+      {"gamma", &a.gamma}, {"lambda_robust", &a.lambda_robust}, {"tau", &a.tau},
+      {"mi_penalty", &a.mi_penalty}, {"kappa", &a.kappa}, {"c0", &a.c0},
+      {"max_inflation", &a.max_inflation}, {"degraded_inflation", &a.degraded_inflation},
+      {"solver_time_budget", &a.solver_time_budget}};
+  const std::map<std::string, int*> ints = {{"window_size", &a.window_size},
+                                            {"max_iterations", &a.max_iterations},
+                                            {"window_k", &a.window_k},
+                                            {"covariance_every", &o->covariance_every}};
+  const std::map<std::string, bool*> flags = {
+      {"enable_adaptive_weights", &a.enable_adaptive_weights},
+      {"enable_innovation_gate", &a.enable_innovation_gate}, {"adapt_gamma", &a.adapt_gamma},
+      {"enable_robust_loss", &a.enable_robust_loss}, {"enable_unscented", &a.enable_unscented},
+      {"enable_mutual_information", &a.enable_mutual_information},
+      {"enable_complexity", &a.enable_complexity}, {"enable_health", &a.enable_health},
+      {"enable_fault_tolerance", &a.enable_fault_tolerance},
+      {"adapt_imu_noise", &o->adapt_imu_noise}};
+  if (auto it = reals.find(name); it != reals.end()) {
+    *it->second = v;
+  } else if (auto it = ints.find(name); it != ints.end()) {
+    *it->second = static_cast<int>(v);
+  } else if (auto it = flags.find(name); it != flags.end()) {
+    *it->second = v != 0.0;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+/// Besides the named configurations, "adaptive+ID+ID..." or "static+ID+ID..." fuse the IMU
+/// and the listed sensors only (ablations by sensor).
+std::vector<Config> makeConfigs(const sim::ScenarioOptions& so, const std::vector<std::string>& sets,
+                                const std::vector<std::string>& requested) {
   SlidingWindowOptions base;
   base.imu = simImuNoise(so.imu);
+  for (const auto& kv : sets) applySetting(kv, &base);
   std::vector<Config> c;
   const auto add = [&c](const std::string& name, const SlidingWindowOptions& sw) {
     Config k;
@@ -65,6 +116,20 @@ std::vector<Config> makeConfigs(const sim::ScenarioOptions& so) {
   SlidingWindowOptions imu = s;
   imu.sensors = {"none"};
   add("imu_only", imu);
+  for (const char* id : {"lidar", "stereo"}) {  // static fusion of the IMU and one sensor
+    SlidingWindowOptions pair = s;
+    pair.sensors = {id};
+    add(std::string(id) + "_imu", pair);
+  }
+  for (const std::string& name : requested) {
+    std::stringstream ss(name);
+    std::string head, id;
+    std::getline(ss, head, '+');
+    if (name.find('+') == std::string::npos || (head != "adaptive" && head != "static")) continue;
+    SlidingWindowOptions subset = head == "adaptive" ? base : s;
+    while (std::getline(ss, id, '+')) subset.sensors.insert(id);
+    add(name, subset);
+  }
   return c;
 }
 
@@ -89,15 +154,17 @@ double percentile(std::vector<double> v, double q) {
   return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
 }
 
-/// Once per second: the position error (unaligned), the mode and each sensor's weight/state.
-void printTrace(const ReplayResult& r, const Trajectory& gt) {
+/// Once per second: the position error (unaligned, of the last estimate before the status, at
+/// its own stamp), the mode and each sensor's weight, state and accepted/refused counts.
+void printTrace(const ReplayResult& r, const Trajectory& gt, double fine_from, double fine_to) {
   double next = -1e300;
   std::size_t k = 0;
   for (const auto& st : r.status) {
     if (st.t < next) continue;
-    next = st.t + 1.0;
+    next = st.t + (st.t >= fine_from && st.t < fine_to ? 0.1 : 1.0);
     while (k + 1 < r.trajectory.size() && r.trajectory[k + 1].t <= st.t) ++k;
-    auto g = std::lower_bound(gt.begin(), gt.end(), st.t,
+    if (r.trajectory.empty()) continue;
+    auto g = std::lower_bound(gt.begin(), gt.end(), r.trajectory[k].t,
                               [](const StampedPose& p, double x) { return p.t < x; });
     if (g == gt.end() || r.trajectory.empty()) continue;
     const double err = (r.trajectory[k].pose.translation() - g->pose.translation()).norm();
@@ -105,13 +172,15 @@ void printTrace(const ReplayResult& r, const Trajectory& gt) {
     for (const auto& s : st.sensors) {
       std::printf(" %s %.2f %s%s", s.sensor_id.c_str(), s.weight, sensorStateName(s.state),
                   s.gated ? "(gated)" : "");
+      if (s.kind != SensorKind::Imu) std::printf(" %d/%d", s.accepted, s.rejected);
     }
     std::printf("\n");
   }
 }
 
 Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const NavState& init,
-              const Trajectory& gt, const std::vector<eval::FaultWindow>& faults, bool trace) {
+              const Trajectory& gt, const std::vector<eval::FaultWindow>& faults, bool trace,
+              double fine_from, double fine_to) {
   Row row;
   row.name = cfg.name;
   auto est = makeEstimator(cfg.options);
@@ -122,7 +191,7 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
   const auto t0 = std::chrono::steady_clock::now();
   const ReplayResult r = replayInputs(inputs, *est, &init, 0.05);
   row.replay_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (trace) printTrace(r, gt);
+  if (trace) printTrace(r, gt, fine_from, fine_to);
   eval::EvaluationOptions eo;
   eo.association.max_dt = 0.02;
   eo.gap_threshold = 0.5;
@@ -216,22 +285,35 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   bool trace = false;
   std::string cache;
+  std::vector<std::string> sets;
+  double fine_from = 0.0, fine_to = 0.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--duration" && i + 1 < argc) {
       duration = std::atof(argv[++i]);
     } else if (a == "--scenario" && i + 1 < argc) {
       scenarios.push_back(argv[++i]);
+    } else if (a == "--set" && i + 1 < argc) {
+      sets.push_back(argv[++i]);
+      SlidingWindowOptions probe;
+      if (!applySetting(sets.back(), &probe)) {
+        std::fprintf(stderr, "unknown --set %s\n", sets.back().c_str());
+        return 2;
+      }
     } else if (a == "--cache" && i + 1 < argc) {
       cache = argv[++i];
     } else if (a == "--trace") {
       trace = true;
+    } else if (a == "--trace-fine" && i + 2 < argc) {
+      trace = true;
+      fine_from = std::atof(argv[++i]);
+      fine_to = std::atof(argv[++i]);
     } else if (a == "--configs" && i + 1 < argc) {
       std::stringstream ss(argv[++i]);
       std::string item;
       while (std::getline(ss, item, ',')) only.push_back(item);
     } else {
-      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b] [--trace] [--cache DIR]\n");
+      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b] [--trace] [--trace-fine FROM TO] [--cache DIR] [--set NAME=VALUE ...]\n");
       return 2;
     }
   }
@@ -288,9 +370,9 @@ int main(int argc, char** argv) {
     std::printf("\n%-12s %9s %9s %11s %9s %9s %9s %9s %8s\n", "config", "ATE[m]", "tracking",
                 "recovered", "mean_rec", "worst", "med_ms", "p99_ms", "replay_s");
     const NavState init = log.ground_truth_states.front();
-    for (const Config& c : makeConfigs(so)) {
+    for (const Config& c : makeConfigs(so, sets, only)) {
       if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
-      const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace);
+      const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to);
       all[so.name].push_back(r);
       if (!r.error.empty()) {
         std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());

@@ -40,6 +40,12 @@ GraphOptions graphOptions(const SlidingWindowOptions& o) {
   return g;
 }
 
+ChainOptions chainOptions(const SlidingWindowOptions& o) {
+  ChainOptions c = o.chain;
+  c.stamp_tolerance = o.node_merge_tolerance;
+  return c;
+}
+
 ImuFilterOptions imuFilterOptions() {
   ImuFilterOptions f;
   f.nominal_period = 0.0;  // estimated from the stream
@@ -73,7 +79,7 @@ std::string SlidingWindowOptions::validate() const {
     }
   }
   if (!(conservative_bias_hold >= 1.0)) why << "conservative_bias_hold must be >= 1; ";
-  if (!(chain_span >= 0.0)) why << "chain_span must be >= 0; ";
+  why << chain.validate();
   if (covariance_every < 1) why << "covariance_every must be >= 1; ";
   return why.str();
 }
@@ -83,12 +89,14 @@ struct SlidingWindowEstimator::Impl {
       : options(o),
         graph(graphOptions(o)),
         assessment(o.adaptive, o.assessment),
-        imu_filter(imuFilterOptions()) {}
+        imu_filter(imuFilterOptions()),
+        chains(chainOptions(o)) {}
 
   SlidingWindowOptions options;
   SlidingWindowGraph graph;
   SensorAssessment assessment;
   ImuFilter imu_filter;
+  MeasurementChains chains;
   StampGuard stamps;
   FusionStatus status;
   bool initialised = false;
@@ -107,55 +115,6 @@ struct SlidingWindowEstimator::Impl {
   FusionMode mode = FusionMode::Normal;
   bool reanchor_pending = false;
   int solves = 0;
-  /// Per chained sensor: anchor stamp, composed pose anchor -> last, last stamp.
-  struct Chain {
-    double anchor = 0.0;
-    double last = -kInf;
-    Pose3 pose = Pose3::Identity();
-    int links = 0;
-  };
-  std::map<std::string, Chain> chains;
-
-  bool chained(const SensorMeasurement& m) const {
-    return options.chain_span > 0.0 && !m.absolute &&
-           (m.kind == SensorKind::Lidar || m.kind == SensorKind::Stereo ||
-            m.kind == SensorKind::Rgbd);
-  }
-
-  /// Extends the sensor's chain with @p m; returns the chained measurement.
-  SensorMeasurement extendChain(const SensorMeasurement& m) {
-    Chain& c = chains[m.sensor_id];
-    Pose3 anchor_pose;
-    const bool continues = std::abs(m.t_start - c.last) <= options.node_merge_tolerance &&
-                           graph.poseAt(c.anchor, &anchor_pose);
-    if (!continues) {
-      c.anchor = m.t_start;
-      c.pose = Pose3::Identity();
-      c.links = 0;
-    }
-    c.pose = c.pose * m.pose;
-    c.pose.linear() = Eigen::Quaterniond(c.pose.linear()).normalized().toRotationMatrix();
-    c.last = m.t_end;
-    ++c.links;
-    SensorMeasurement z = m;
-    z.t_start = c.anchor;
-    z.pose = c.pose;
-    if (c.links > 1) z.covariance = 2.0 * m.covariance;
-    return z;
-  }
-
-  /// Re-anchors at @p t_end after chain_span, or at once when the step was refused (the
-  /// front-end's pose there is suspect; the node's fused pose is not).
-  void closeChain(const std::string& id, double t_end, bool refused) {
-    auto it = chains.find(id);
-    if (it == chains.end()) return;
-    if (refused || t_end - it->second.anchor >= options.chain_span) {
-      it->second.anchor = t_end;
-      it->second.pose = Pose3::Identity();
-      it->second.links = 0;
-    }
-  }
-
   // --- helpers ---------------------------------------------------------------------------
   SensorStatus& statusOf(const std::string& id, SensorKind kind) {
     return statusEntry(status, id, kind);
@@ -249,6 +208,33 @@ struct SlidingWindowEstimator::Impl {
     return 0.5 * (S + S.transpose());
   }
 
+  /**
+   * Whether @p chain (anchor -> node b) agrees with the estimate: its innovation against the
+   * chain's covariance plus node b's uncertainty (its marginal, else node a's, plus the
+   * prediction a -> b). If not, the chain is restarted with its last step (fused alone).
+   * Part of the innovation gate (Eq. 3): without it every chain is taken as it is.
+   */
+  bool chainConsistent(const SensorMeasurement& step, const SensorMeasurement& chain, double ta,
+                       const NavState& sb, double scale) {
+    if (!options.adaptive.enable_innovation_gate) return true;
+    Pose3 anchor;
+    if (!graph.poseAt(chain.t_start, &anchor)) return false;
+    const GraphNode* b = graph.find(sb.t);
+    const GraphNode* a = graph.find(ta);
+    Mat6 P = predictionCovariance(ta, sb.t, sb);
+    Mat6 J = Mat6::Identity();  // world position -> body frame at b, as the innovation
+    J.topLeftCorner<3, 3>() = sb.pose.linear().transpose();
+    if (b && b->has_cov) {
+      P = J * b->cov.topLeftCorner<6, 6>() * J.transpose();
+    } else if (a && a->has_cov) {
+      P += J * a->cov.topLeftCorner<6, 6>() * J.transpose();
+    }
+    const Vec6 nu = relativePoseError(chain.pose, anchor, sb.pose);
+    if (chains.consistent(mahalanobisSquared(nu, Mat6(chain.covariance * scale + P)))) return true;
+    chains.restartWith(step);
+    return false;
+  }
+
   /// Per-sensor judgement and (when accepted) the factor. Returns whether it was fused.
   bool fuse(const SensorMeasurement& m, double ta, double tb, std::string* why,
             const SensorMeasurement* chain = nullptr) {
@@ -297,7 +283,8 @@ struct SlidingWindowEstimator::Impl {
     bool ok;
     if (m.absolute) {
       ok = graph.addAbsolute(m.sensor_id, tb, m.pose, cov);
-    } else if (chain && chain->t_start < ta - options.node_merge_tolerance) {
+    } else if (chain && chain->t_start < ta - options.node_merge_tolerance &&
+               chainConsistent(m, *chain, ta, sb, scale)) {
       ok = graph.addRelative(m.sensor_id, chain->t_start, tb, chain->pose, chain->covariance * scale);
     } else {
       ok = graph.addRelative(m.sensor_id, ta, tb, m.pose, cov);
@@ -411,10 +398,13 @@ struct SlidingWindowEstimator::Impl {
       return false;
     }
     bool ok;
-    if (chained(m)) {
-      const SensorMeasurement chain = extendChain(m);
+    if (chains.chains(m)) {
+      const SensorMeasurement chain = chains.extend(m, [this](double t) {
+        Pose3 p;
+        return graph.poseAt(t, &p);
+      });
       ok = fuse(m, ta, m.t_end, why, &chain);
-      closeChain(m.sensor_id, m.t_end, !ok);
+      chains.close(m.sensor_id, m.t_end, !ok);
     } else {
       ok = fuse(m, ta, m.t_end, why);
     }
@@ -573,7 +563,9 @@ bool SlidingWindowEstimator::addMeasurement(const SensorMeasurement& m, std::str
     return true;
   }
   if (!m.valid) {
-    // The front-end failed: its figures still tell the weights and the health.
+    // The front-end failed: its figures still tell the weights and the health, and its
+    // frame may have moved, so its chain ends.
+    d.chains.reset(m.sensor_id);
     AssessmentInput in;
     in.sensor_id = m.sensor_id;
     in.kind = m.kind;

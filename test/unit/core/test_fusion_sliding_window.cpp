@@ -188,8 +188,8 @@ TEST(SlidingWindow, TracksWithImuWheelsAndRelativePoses) {
   simulator.run(sink);
   ASSERT_FALSE(sink.errors.empty());
   EXPECT_EQ(sink.non_finite, 0);
-  // The stand-in is drift-free with 1 cm keyframe noise. The fusion re-anchors its chain every
-  // chain_span on its own (fused) pose, so it drifts slowly: measured 7 cm at most over 8 s.
+  // The stand-in is drift-free with 1 cm keyframe noise; the fusion chains its increments from
+  // an anchor on its own (fused) pose (measurement_chain.h): measured 7 cm at most over 8 s.
   EXPECT_LT(sink.maxErrorBetween(0.0, 100.0), 0.12);
   EXPECT_LT(sink.errors.back().second, 0.10);
   EXPECT_LT(sink.composed_error, 0.05);

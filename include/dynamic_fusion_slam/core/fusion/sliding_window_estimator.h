@@ -24,7 +24,7 @@
  * triggers one solve with the time budget of the options; state() is the newest node
  * propagated with the IMU samples after it (IMU rate).
  *
- * LiDAR, stereo and RGB-D increments are chained (see chain_span): the factor spans from the
+ * LiDAR, stereo and RGB-D increments are chained (measurement_chain.h): the factor spans from the
  * chain's anchor node (in the window, or marginalised: then a constant anchor) to the current
  * node.
  *
@@ -40,6 +40,7 @@
 #include "dynamic_fusion_slam/core/fusion/estimator.h"
 #include "dynamic_fusion_slam/core/fusion/graph_factors.h"
 #include "dynamic_fusion_slam/core/fusion/input_checks.h"
+#include "dynamic_fusion_slam/core/fusion/measurement_chain.h"
 #include "dynamic_fusion_slam/core/fusion/sensor_assessment.h"
 #include "dynamic_fusion_slam/core/imu/imu_filter.h"
 #include "dynamic_fusion_slam/core/imu/imu_preintegration.h"
@@ -84,16 +85,9 @@ struct SlidingWindowOptions {
   double conservative_bias_hold = 100.0;
   /// Inflate the IMU factors by (measured / nominal white noise)^2 of the IMU filter.
   bool adapt_imu_noise = true;
-  /**
-   * Map- and keyframe-based front-ends (LiDAR scan-to-local-map, visual odometry against a
-   * keyframe) report increments T_prev^-1 T_cur of their own drift-free local poses. Their
-   * consecutive increments are recomposed into one measurement from an anchor (the first
-   * stamp of the chain) to the current stamp, re-anchored every chain_span seconds, so the
-   * graph keeps the front-end's freedom from drift instead of random-walking its increments;
-   * the chain's covariance is twice the step's (the errors of its two ends). The gate, the
-   * scores and the health still judge each step. 0 disables (every increment is fused alone).
-   */
-  double chain_span = 2.0;             ///< [s]
+  /// Chaining of LiDAR / visual increments into measurements from an anchor (see
+  /// measurement_chain.h; its stamp_tolerance is node_merge_tolerance).
+  ChainOptions chain;
   /// Solves between two marginal-covariance updates (>= 1).
   int covariance_every = 5;
   std::string validate() const;  ///< empty when valid

@@ -1,0 +1,106 @@
+/**
+ * @file measurement_chain.h
+ * @brief Chaining of map- and keyframe-based front-ends' increments into long measurements.
+ *
+ * A LiDAR front-end registering scans to its local map, or a visual front-end tracking a
+ * keyframe, reports increments T_prev^-1 T_cur of its own poses. Those poses are nearly drift
+ * free against the front-end's map, so the errors of consecutive increments cancel: a step
+ * error of 4 degrees during an IMU noise burst is undone by the next registrations. Fused one
+ * by one, the increments would random-walk; fused as one chain from an anchor (a past node,
+ * its fused pose held), the graph keeps the front-end's freedom from drift and a heading error
+ * the fusion picked up during a fault is pulled back out.
+ *
+ * Rules (per sensor):
+ *  - a step continues the chain when it starts where the last one ended, the anchor's pose is
+ *    still known, the chain is younger than `span`, and the step is trustworthy as part of the
+ *    front-end's frame: not longer than `max_step` (a longer one bridged a gap on the
+ *    front-end's own guess) and not flagged more degenerate than `max_degeneracy` (the
+ *    registration may slip along the degenerate axis). Otherwise a new chain starts at the
+ *    step's start.
+ *  - the estimator drops a chain whose own innovation (chained pose against the current
+ *    estimate) is more than `consistency_gate` standard deviations off: the front-end's frame
+ *    moved (after a LiDAR dropout the first registrations against the old map slipped 0.2 m
+ *    each with a 2 cm sigma, so a chain through them was 0.6 m off). restartWith() then
+ *    fuses the step alone and starts the chain from it. (This check belongs to the innovation
+ *    gate: static fusion, without the gate, takes every chain as it is.)
+ *  - a refused step (gate) is still composed: the front-end's frame survives bad
+ *    registrations (during an IMU noise burst the LiDAR steps were off by up to 4 degrees, the
+ *    chain through them by 1 cm). When the refused step was the chain's only link, or when the
+ *    step was not trustworthy, the chain restarts at the step's end.
+ *  - the chained covariance is twice the step's (the errors of both ends) plus the front-end's
+ *    slow drift, isotropic and proportional to the path length of the chain.
+ */
+#pragma once
+
+#include "dynamic_fusion_slam/core/types.h"
+
+#include <functional>
+#include <map>
+#include <string>
+
+namespace dynamic_fusion_slam {
+namespace core {
+
+struct ChainOptions {
+  double span = 30.0;                     ///< longest chain [s]; 0 disables chaining
+  double max_step = 0.5;                  ///< longer steps are not chained [s]
+  double max_degeneracy = 0.5;            ///< more degenerate steps are not chained [0, 1]
+  double consistency_gate = 6.0;          ///< [standard deviations] of a chain's innovation
+  double stamp_tolerance = 2e-3;          ///< a step continues when it starts this close [s]
+  double lidar_drift_translation = 0.003; ///< LiDAR chain drift [m per m travelled]
+  double lidar_drift_rotation = 2e-4;     ///< [rad per m travelled]
+  double visual_drift_translation = 0.01; ///< stereo / RGB-D chain drift [m per m]
+  double visual_drift_rotation = 5e-4;    ///< [rad per m]
+  std::string validate() const;           ///< empty when valid
+};
+
+class MeasurementChains {
+ public:
+  explicit MeasurementChains(const ChainOptions& options = ChainOptions());
+
+  /// Whether @p m is chained at all (relative LiDAR / stereo / RGB-D, span > 0).
+  bool chains(const SensorMeasurement& m) const;
+
+  /**
+   * Extends @p m's sensor chain with @p m (see the rules above) and returns the chained
+   * measurement (t_start = the anchor; equal to @p m for a chain's first link).
+   * @p pose_known tells whether the graph still knows the pose at a stamp (the anchor).
+   */
+  SensorMeasurement extend(const SensorMeasurement& m,
+                           const std::function<bool(double)>& pose_known);
+
+  /// Whether a chain whose innovation has Mahalanobis distance squared @p d2 (6 dof) is kept.
+  bool consistent(double d2) const;
+
+  /// Drops @p m's sensor chain and starts a new one with @p m (the step just extended).
+  void restartWith(const SensorMeasurement& m);
+
+  /// After the estimator judged the step that ended at @p t_end: refused or fused.
+  void close(const std::string& sensor_id, double t_end, bool refused);
+
+  /// Forgets a sensor's chain (its front-end failed).
+  void reset(const std::string& sensor_id);
+
+  /// Anchor stamp of a sensor's chain (NaN when it has none); for the status and tests.
+  double anchor(const std::string& sensor_id) const;
+
+  /// Links of a sensor's chain (0 when it has none).
+  int links(const std::string& sensor_id) const;
+
+ private:
+  struct Chain {
+    double anchor = 0.0;
+    double last = 0.0;
+    Pose3 pose = Pose3::Identity();
+    int links = 0;
+    double path = 0.0;  ///< [m]
+    bool trusted = true;  ///< the last step may be part of a chain
+  };
+  void restart(Chain* c, double t) const;
+
+  ChainOptions options_;
+  std::map<std::string, Chain> chains_;
+};
+
+}  // namespace core
+}  // namespace dynamic_fusion_slam

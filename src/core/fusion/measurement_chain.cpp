@@ -1,0 +1,106 @@
+#include "dynamic_fusion_slam/core/fusion/measurement_chain.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace dynamic_fusion_slam {
+namespace core {
+
+std::string ChainOptions::validate() const {
+  std::ostringstream why;
+  const auto nonneg = [&why](const char* n, double v) {
+    if (!(v >= 0.0) || !std::isfinite(v)) why << n << " must be finite and >= 0; ";
+  };
+  nonneg("span", span);
+  nonneg("stamp_tolerance", stamp_tolerance);
+  nonneg("lidar_drift_translation", lidar_drift_translation);
+  nonneg("lidar_drift_rotation", lidar_drift_rotation);
+  nonneg("visual_drift_translation", visual_drift_translation);
+  nonneg("visual_drift_rotation", visual_drift_rotation);
+  if (!(max_step > 0.0)) why << "max_step must be > 0; ";
+  if (!(max_degeneracy >= 0.0 && max_degeneracy <= 1.0)) why << "max_degeneracy must be in [0, 1]; ";
+  if (!(consistency_gate > 0.0)) why << "consistency_gate must be > 0; ";
+  return why.str();
+}
+
+MeasurementChains::MeasurementChains(const ChainOptions& options) : options_(options) {}
+
+bool MeasurementChains::chains(const SensorMeasurement& m) const {
+  return options_.span > 0.0 && !m.absolute &&
+         (m.kind == SensorKind::Lidar || m.kind == SensorKind::Stereo ||
+          m.kind == SensorKind::Rgbd);
+}
+
+void MeasurementChains::restart(Chain* c, double t) const {
+  c->anchor = t;
+  c->last = t;
+  c->pose = Pose3::Identity();
+  c->links = 0;
+  c->path = 0.0;
+  c->trusted = true;
+}
+
+SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
+                                            const std::function<bool(double)>& pose_known) {
+  auto it = chains_.find(m.sensor_id);
+  const bool trusted = m.t_end - m.t_start <= options_.max_step &&
+                       !(m.quality.degeneracy > options_.max_degeneracy);
+  const bool continues = it != chains_.end() && trusted &&
+                         std::abs(m.t_start - it->second.last) <= options_.stamp_tolerance &&
+                         m.t_end - it->second.anchor <= options_.span &&
+                         pose_known(it->second.anchor);
+  Chain& c = chains_[m.sensor_id];
+  if (!continues) restart(&c, m.t_start);
+  c.pose = c.pose * m.pose;
+  c.pose.linear() = Eigen::Quaterniond(c.pose.linear()).normalized().toRotationMatrix();
+  c.last = m.t_end;
+  c.path += m.pose.translation().norm();
+  c.trusted = trusted;
+  ++c.links;
+  SensorMeasurement z = m;
+  z.t_start = c.anchor;
+  z.pose = c.pose;
+  if (c.links > 1) {
+    const bool lidar = m.kind == SensorKind::Lidar;
+    const double st = (lidar ? options_.lidar_drift_translation : options_.visual_drift_translation) * c.path;
+    const double sr = (lidar ? options_.lidar_drift_rotation : options_.visual_drift_rotation) * c.path;
+    z.covariance = 2.0 * m.covariance;
+    z.covariance.topLeftCorner<3, 3>() += Mat3::Identity() * st * st;
+    z.covariance.bottomRightCorner<3, 3>() += Mat3::Identity() * sr * sr;
+  }
+  return z;
+}
+
+void MeasurementChains::close(const std::string& sensor_id, double t_end, bool refused) {
+  auto it = chains_.find(sensor_id);
+  if (it == chains_.end()) return;
+  Chain& c = it->second;
+  if (!c.trusted || (refused && c.links <= 1)) {
+    restart(&c, t_end);
+  }
+}
+
+void MeasurementChains::reset(const std::string& sensor_id) { chains_.erase(sensor_id); }
+
+bool MeasurementChains::consistent(double d2) const {
+  return std::isfinite(d2) && d2 <= options_.consistency_gate * options_.consistency_gate;
+}
+
+void MeasurementChains::restartWith(const SensorMeasurement& m) {
+  chains_.erase(m.sensor_id);
+  extend(m, [](double) { return false; });
+}
+
+double MeasurementChains::anchor(const std::string& sensor_id) const {
+  auto it = chains_.find(sensor_id);
+  return it == chains_.end() ? std::numeric_limits<double>::quiet_NaN() : it->second.anchor;
+}
+
+int MeasurementChains::links(const std::string& sensor_id) const {
+  auto it = chains_.find(sensor_id);
+  return it == chains_.end() ? 0 : it->second.links;
+}
+
+}  // namespace core
+}  // namespace dynamic_fusion_slam

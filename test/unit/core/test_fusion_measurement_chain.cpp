@@ -1,0 +1,156 @@
+// The chaining of map-based front-ends' increments: composition, covariance with drift, and
+// when a chain continues, survives a refused step, or restarts.
+#include "dynamic_fusion_slam/core/fusion/measurement_chain.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace dynamic_fusion_slam::core;
+
+namespace {
+
+SensorMeasurement step(double t0, double t1, double dx, double yaw = 0.0,
+                       SensorKind kind = SensorKind::Lidar) {
+  SensorMeasurement m;
+  m.sensor_id = kind == SensorKind::Lidar ? "lidar" : "stereo";
+  m.kind = kind;
+  m.t_start = t0;
+  m.t_end = t1;
+  m.pose = Eigen::Translation3d(dx, 0.0, 0.0) * Eigen::AngleAxisd(yaw, Vec3::UnitZ());
+  m.covariance = Mat6::Identity() * 1e-4;
+  return m;
+}
+
+const auto kKnown = [](double) { return true; };
+
+}  // namespace
+
+TEST(MeasurementChain, ComposesStepsFromTheAnchorWithDriftingCovariance) {
+  ChainOptions o;
+  MeasurementChains c(o);
+  SensorMeasurement z = c.extend(step(0.0, 0.1, 0.1, 0.1), kKnown);
+  c.close("lidar", 0.1, false);
+  EXPECT_EQ(z.t_start, 0.0);
+  EXPECT_EQ(z.covariance, Mat6::Identity() * 1e-4) << "a first link is the step itself";
+  z = c.extend(step(0.1, 0.2, 0.1, 0.1), kKnown);
+  c.close("lidar", 0.2, false);
+  z = c.extend(step(0.2, 0.3, 0.1, 0.1), kKnown);
+  EXPECT_EQ(z.t_start, 0.0);
+  EXPECT_EQ(z.t_end, 0.3);
+  EXPECT_EQ(c.links("lidar"), 3);
+  // Three steps of 0.1 m, turning 0.1 rad after each: by hand.
+  const Vec3 p(0.1 + 0.1 * std::cos(0.1) + 0.1 * std::cos(0.2), 0.1 * std::sin(0.1) + 0.1 * std::sin(0.2), 0.0);
+  EXPECT_NEAR((z.pose.translation() - p).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(z.pose.linear()).angle(), 0.3, 1e-12);
+  // 2x the step plus the drift over 0.3 m of path.
+  const double st = o.lidar_drift_translation * 0.3, sr = o.lidar_drift_rotation * 0.3;
+  EXPECT_NEAR(z.covariance(0, 0), 2e-4 + st * st, 1e-15);
+  EXPECT_NEAR(z.covariance(5, 5), 2e-4 + sr * sr, 1e-15);
+  EXPECT_EQ(z.covariance(0, 1), 0.0);
+  // Stereo chains use the visual drift.
+  MeasurementChains v(o);
+  v.extend(step(0.0, 0.1, 1.0, 0.0, SensorKind::Stereo), kKnown);
+  v.close("stereo", 0.1, false);
+  z = v.extend(step(0.1, 0.2, 1.0, 0.0, SensorKind::Stereo), kKnown);
+  EXPECT_NEAR(z.covariance(0, 0), 2e-4 + std::pow(o.visual_drift_translation * 2.0, 2), 1e-15);
+}
+
+TEST(MeasurementChain, RefusedStepsAreComposed) {
+  MeasurementChains c;
+  c.extend(step(0.0, 0.1, 0.1), kKnown);
+  c.close("lidar", 0.1, false);
+  c.extend(step(0.1, 0.2, 0.1), kKnown);
+  c.close("lidar", 0.2, true);  // one bad registration: the front-end's frame survives it
+  SensorMeasurement z = c.extend(step(0.2, 0.3, 0.1), kKnown);
+  EXPECT_EQ(z.t_start, 0.0);
+  EXPECT_NEAR(z.pose.translation().x(), 0.3, 1e-12);
+  for (double t = 0.3; t < 0.85; t += 0.1) {
+    c.extend(step(t, t + 0.1, 0.1), kKnown);
+    c.close("lidar", t + 0.1, true);  // however many: the consistency check judges the chain
+  }
+  z = c.extend(step(0.9, 1.0, 0.1), kKnown);
+  EXPECT_EQ(z.t_start, 0.0);
+  EXPECT_NEAR(z.pose.translation().x(), 1.0, 1e-12);
+  EXPECT_EQ(c.links("lidar"), 10);
+  // A refused first link restarts at once.
+  MeasurementChains d;
+  d.extend(step(0.0, 0.1, 0.1), kKnown);
+  d.close("lidar", 0.1, true);
+  EXPECT_EQ(d.extend(step(0.1, 0.2, 0.1), kKnown).t_start, 0.1);
+}
+
+TEST(MeasurementChain, GapsLongOrDegenerateStepsSpanAndLostAnchorsRestart) {
+  ChainOptions o;
+  o.span = 1.0;
+  MeasurementChains c(o);
+  c.extend(step(0.0, 0.1, 0.1), kKnown);
+  c.close("lidar", 0.1, false);
+  // A gap: the next step does not start where the last one ended.
+  EXPECT_EQ(c.extend(step(0.3, 0.4, 0.1), kKnown).t_start, 0.3);
+  c.close("lidar", 0.4, false);
+  // A step bridging a dropout on the front-end's own guess is fused alone, then restarts.
+  SensorMeasurement z = c.extend(step(0.4, 1.4, 1.0), kKnown);
+  EXPECT_EQ(z.t_start, 0.4);
+  EXPECT_EQ(c.links("lidar"), 1);
+  c.close("lidar", 1.4, false);
+  EXPECT_EQ(c.anchor("lidar"), 1.4);
+  // A degenerate step likewise.
+  SensorMeasurement deg = step(1.4, 1.5, 0.1);
+  deg.quality.degeneracy = 0.9;
+  EXPECT_EQ(c.extend(deg, kKnown).t_start, 1.4);
+  c.close("lidar", 1.5, false);
+  EXPECT_EQ(c.anchor("lidar"), 1.5);
+  // An inconsistent chain is dropped: the step it ended with starts the next one.
+  c.extend(step(1.5, 1.6, 0.1), kKnown);
+  c.close("lidar", 1.6, false);
+  const SensorMeasurement last = step(1.6, 1.7, 0.1);
+  EXPECT_EQ(c.extend(last, kKnown).t_start, 1.5);
+  EXPECT_TRUE(c.consistent(35.9));
+  EXPECT_FALSE(c.consistent(36.1));
+  EXPECT_FALSE(c.consistent(NAN));
+  c.restartWith(last);
+  c.close("lidar", 1.7, false);
+  EXPECT_EQ(c.anchor("lidar"), 1.6);
+  EXPECT_EQ(c.links("lidar"), 1);
+  // Past the span: restart at the step's start.
+  double t = 1.7;
+  for (; t < 2.45; t += 0.1) {  // up to 2.5: 0.9 s from the anchor
+    c.extend(step(t, t + 0.1, 0.1), kKnown);
+    c.close("lidar", t + 0.1, false);
+  }
+  EXPECT_EQ(c.anchor("lidar"), 1.6);
+  EXPECT_NEAR(c.extend(step(t, t + 0.2, 0.1), kKnown).t_start, t, 1e-12);  // 1.1 s
+  c.close("lidar", t + 0.2, false);
+  // The anchor's pose was forgotten by the graph.
+  t += 0.2;
+  EXPECT_NEAR(c.extend(step(t, t + 0.1, 0.1), [](double) { return false; }).t_start, t, 1e-12);
+  // reset() forgets the chain.
+  c.reset("lidar");
+  EXPECT_TRUE(std::isnan(c.anchor("lidar")));
+  EXPECT_EQ(c.links("lidar"), 0);
+}
+
+TEST(MeasurementChain, OnlyRelativeMapBasedMeasurementsAreChained) {
+  MeasurementChains c;
+  SensorMeasurement m = step(0.0, 0.1, 0.1);
+  EXPECT_TRUE(c.chains(m));
+  m.kind = SensorKind::Odometry;
+  EXPECT_FALSE(c.chains(m));
+  m.kind = SensorKind::Rgbd;
+  EXPECT_TRUE(c.chains(m));
+  m.absolute = true;
+  EXPECT_FALSE(c.chains(m));
+  ChainOptions off;
+  off.span = 0.0;
+  EXPECT_FALSE(MeasurementChains(off).chains(step(0.0, 0.1, 0.1)));
+  ChainOptions bad;
+  bad.max_step = 0.0;
+  bad.max_degeneracy = 2.0;
+  bad.lidar_drift_rotation = NAN;
+  const std::string why = bad.validate();
+  EXPECT_NE(why.find("max_step"), std::string::npos);
+  EXPECT_NE(why.find("max_degeneracy"), std::string::npos);
+  EXPECT_NE(why.find("lidar_drift_rotation"), std::string::npos);
+  EXPECT_TRUE(ChainOptions().validate().empty());
+}
