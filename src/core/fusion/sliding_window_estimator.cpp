@@ -1,5 +1,6 @@
 #include "dynamic_fusion_slam/core/fusion/sliding_window_estimator.h"
 
+#include "dynamic_fusion_slam/core/fusion/degeneracy_inflation.h"
 #include "dynamic_fusion_slam/core/fusion/odometry_buffer.h"
 #include "dynamic_fusion_slam/core/fusion/sliding_window_graph.h"
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
@@ -80,6 +81,7 @@ std::string SlidingWindowOptions::validate() const {
   }
   if (!(conservative_bias_hold >= 1.0)) why << "conservative_bias_hold must be >= 1; ";
   why << chain.validate();
+  if (!(degenerate_sigma >= 0.0) || !std::isfinite(degenerate_sigma)) why << "degenerate_sigma must be >= 0; ";
   if (covariance_every < 1) why << "covariance_every must be >= 1; ";
   return why.str();
 }
@@ -382,8 +384,13 @@ struct SlidingWindowEstimator::Impl {
     status.mode = mode;
   }
 
-  bool processFrontEnd(const SensorMeasurement& m, double wait, std::string* why) {
+  bool processFrontEnd(const SensorMeasurement& input, double wait, std::string* why) {
     const auto t0 = std::chrono::steady_clock::now();
+    SensorMeasurement m = input;
+    if (options.adaptive.enable_complexity) {  // the geometric-structure cue, per direction
+      m.covariance = inflateDegenerateDirection(m.covariance, m.quality, options.chain.max_degeneracy,
+                                                options.degenerate_sigma);
+    }
     const double ta = m.absolute ? m.t_end : m.t_start;
     if (!m.absolute && !graph.find(ta)) {
       Pose3 anchor;

@@ -88,6 +88,10 @@ struct SlidingWindowOptions {
   /// Chaining of LiDAR / visual increments into measurements from an anchor (see
   /// measurement_chain.h; its stamp_tolerance is node_merge_tolerance).
   ChainOptions chain;
+  /// With the complexity mechanism on, a measurement flagged more degenerate than
+  /// chain.max_degeneracy gets up to this sigma along its degenerate direction
+  /// (degeneracy_inflation.h) [m].
+  double degenerate_sigma = 1.0;
   /// Solves between two marginal-covariance updates (>= 1).
   int covariance_every = 5;
   std::string validate() const;  ///< empty when valid
