@@ -19,19 +19,6 @@ bool boxOutsidePlane(const Eigen::AlignedBox3d& b, const Plane& p) {
   return p.n.dot(c) + p.d < 0.0;
 }
 
-/// rayBoxEntry() (primitives.h), inlined here: the traversal calls it for every node visited.
-inline double boxEntry(const Eigen::AlignedBox3d& box, const Vec3& o, const Vec3& inv_d, double t_max) {
-  double t0 = 0.0, t1 = t_max;
-  for (int a = 0; a < 3; ++a) {
-    double ta = (box.min()[a] - o[a]) * inv_d[a];
-    double tb = (box.max()[a] - o[a]) * inv_d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = ta > t0 ? ta : t0;
-    t1 = tb < t1 ? tb : t1;
-    if (t0 > t1) return kInf;
-  }
-  return t0;
-}
 }  // namespace
 
 void Bvh::build(const std::vector<Primitive>* prims) {
@@ -85,7 +72,7 @@ bool Bvh::raycast(const Ray& ray, double t_min, double t_max, Hit& hit) const {
   int stack[64];
   double entry[64];
   int sp = 0;
-  const double t_root = boxEntry(nodes_[0].box, ray.o, inv, t_max);
+  const double t_root = rayBoxEntry(nodes_[0].box, ray.o, inv, t_max);
   if (t_root == kInf) return false;
   stack[sp] = 0;
   entry[sp++] = t_root;
@@ -108,8 +95,8 @@ bool Bvh::raycast(const Ray& ray, double t_min, double t_max, Hit& hit) const {
       }
     } else {
       const int l = n.first, r = n.first + 1;
-      const double tl = boxEntry(nodes_[l].box, ray.o, inv, best);
-      const double tr = boxEntry(nodes_[r].box, ray.o, inv, best);
+      const double tl = rayBoxEntry(nodes_[l].box, ray.o, inv, best);
+      const double tr = rayBoxEntry(nodes_[r].box, ray.o, inv, best);
       if (sp + 2 > 64) continue;  // cannot happen for balanced trees; stay safe
       if (tl < tr) {
         if (tr != kInf) { stack[sp] = r; entry[sp++] = tr; }

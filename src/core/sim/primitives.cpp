@@ -107,19 +107,6 @@ Primitive Primitive::translated(const Vec3& d) const {
   return p;
 }
 
-double rayBoxEntry(const Eigen::AlignedBox3d& box, const Vec3& o, const Vec3& inv_d, double t_max) {
-  double t0 = 0.0, t1 = t_max;
-  for (int a = 0; a < 3; ++a) {
-    double ta = (box.min()[a] - o[a]) * inv_d[a];
-    double tb = (box.max()[a] - o[a]) * inv_d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = ta > t0 ? ta : t0;
-    t1 = tb < t1 ? tb : t1;
-    if (t0 > t1) return kInf;
-  }
-  return t0;
-}
-
 namespace {
 
 bool intersectQuad(const Primitive& p, const Ray& r, double tmin, double tmax, Hit& h) {

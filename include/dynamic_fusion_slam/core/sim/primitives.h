@@ -9,7 +9,9 @@
 
 #include "dynamic_fusion_slam/core/types.h"
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 
 namespace dynamic_fusion_slam {
 namespace core {
@@ -64,7 +66,20 @@ struct Primitive {
 bool intersect(const Primitive& p, const Ray& ray, double t_min, double t_max, Hit& hit);
 
 /// Slab test of a ray (given 1/d per axis) against a box; returns entry distance or +inf.
-double rayBoxEntry(const Eigen::AlignedBox3d& box, const Vec3& o, const Vec3& inv_d, double t_max);
+/// Inline: the BVH traversal calls it for every node it visits.
+inline double rayBoxEntry(const Eigen::AlignedBox3d& box, const Vec3& o, const Vec3& inv_d,
+                          double t_max) {
+  double t0 = 0.0, t1 = t_max;
+  for (int a = 0; a < 3; ++a) {
+    double ta = (box.min()[a] - o[a]) * inv_d[a];
+    double tb = (box.max()[a] - o[a]) * inv_d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = ta > t0 ? ta : t0;
+    t1 = tb < t1 ? tb : t1;
+    if (t0 > t1) return std::numeric_limits<double>::infinity();
+  }
+  return t0;
+}
 
 }  // namespace sim
 }  // namespace core
