@@ -17,6 +17,8 @@
 #include "dynamic_fusion_slam/core/pipeline/sim_lidar.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 
+#include "test_lidar_sim_sink.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -32,33 +34,7 @@ namespace l = dynamic_fusion_slam::core::lidar;
 
 namespace {
 
-struct Meas {
-  double t_start = 0.0, t_end = 0.0;
-  Pose3 pose = Pose3::Identity();
-  Mat6 covariance = Mat6::Identity();
-};
-
-/// Sweeps into the odometry (IMU in its own frame for deskew), measurements kept.
-class Sink : public sim::SimSink {
- public:
-  explicit Sink(l::LidarOdometry& lo) : lo_(lo) {}
-  void onImu(const ImuSample& s) override {
-    imu_.push_back(s);
-    if (imu_.size() > 400) imu_.erase(imu_.begin(), imu_.begin() + 200);
-  }
-  void onLidar(const sim::LidarScan& scan) override {
-    const l::LidarResult r = lo_.process(sweepFromSim(scan), &imu_);
-    ++sweeps;
-    if (!r.valid) return;
-    meas.push_back({r.measurement.t_start, r.measurement.t_end, r.measurement.pose, r.measurement.covariance});
-  }
-  int sweeps = 0;
-  std::vector<Meas> meas;
-
- private:
-  l::LidarOdometry& lo_;
-  std::vector<ImuSample> imu_;
-};
+using Meas = SensorMeasurement;
 
 Vec6 errorOf(const Pose3& Z, const Pose3& truth) {
   const Pose3 E = Z.inverse() * truth;
@@ -98,7 +74,7 @@ std::vector<Consistency> run(const std::string& scenario, double duration, const
   l::LidarOdometryOptions opt = simLidarOptions(so.lidar);
   opt.R_lidar_imu = simulator.rig().T_base_lidar.linear().transpose() * simulator.rig().T_base_imu.linear();
   l::LidarOdometry lo(opt);
-  Sink sink(lo);
+  dfs_test::LidarSimSink sink(lo);
   simulator.run(sink);
   *sweeps = sink.sweeps;
   const l::DegeneracyOptions& dopt = opt.registration.degeneracy;
@@ -114,7 +90,7 @@ std::vector<Consistency> run(const std::string& scenario, double duration, const
   std::vector<Consistency> out;
   for (double shift : shifts) {
     Consistency c;
-    const auto& meas = sink.meas;
+    const auto& meas = sink.measurements;
     c.n = static_cast<int>(meas.size());
     if (c.n == 0) {
       out.push_back(c);

@@ -6,6 +6,8 @@
 #include "dynamic_fusion_slam/core/pipeline/sim_lidar.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 
+#include "test_lidar_sim_sink.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -18,39 +20,6 @@ using namespace dynamic_fusion_slam::core;
 namespace l = dynamic_fusion_slam::core::lidar;
 
 namespace {
-
-struct Flag {
-  double t_end = 0.0;
-  double degeneracy = 0.0;
-  Vec3 direction = Vec3::Zero();  ///< LiDAR frame at t_end
-  Mat6 covariance = Mat6::Identity();
-};
-
-/// Sweeps into the odometry (IMU in its frame for deskew), ground truth kept.
-class Sink : public sim::SimSink {
- public:
-  explicit Sink(l::LidarOdometry& lo) : lo_(lo) {}
-  void onImu(const ImuSample& s) override {
-    imu_.push_back(s);
-    if (imu_.size() > 400) imu_.erase(imu_.begin(), imu_.begin() + 200);
-  }
-  void onLidar(const sim::LidarScan& scan) override {
-    const l::LidarResult r = lo_.process(sweepFromSim(scan), &imu_);
-    ++sweeps;
-    if (!r.valid) return;
-    ++valid;
-    flags.push_back({r.measurement.t_end, r.measurement.quality.degeneracy,
-                     r.measurement.quality.degenerate_direction, r.measurement.covariance});
-  }
-  void onGroundTruth(const NavState& s) override { gt.push_back({s.t, s.pose}); }
-  int sweeps = 0, valid = 0;
-  std::vector<Flag> flags;
-  Trajectory gt;
-
- private:
-  l::LidarOdometry& lo_;
-  std::vector<ImuSample> imu_;
-};
 
 Pose3 gtAt(const Trajectory& gt, double t) {
   const StampedPose* best = &gt.front();
@@ -75,7 +44,7 @@ TEST(LidarSimCorridor, DegenerateDirectionIsTheCorridorAxis) {
   opt.R_lidar_imu =
       simulator.rig().T_base_lidar.linear().transpose() * simulator.rig().T_base_imu.linear();
   l::LidarOdometry lo(opt);
-  Sink sink(lo);
+  dfs_test::LidarSimSink sink(lo);
   simulator.run(sink);
   const Pose3 T_base_lidar = simulator.rig().T_base_lidar;
 
@@ -83,11 +52,11 @@ TEST(LidarSimCorridor, DegenerateDirectionIsTheCorridorAxis) {
   ASSERT_GE(sink.valid, 20) << "the corridor is degenerate along one axis only: most sweeps register";
   int flagged = 0, within = 0;
   double worst = 0.0, sum = 0.0;
-  for (const Flag& f : sink.flags) {
-    if (!(f.degeneracy > 0.0) || f.direction.norm() < 0.5) continue;
+  for (const SensorMeasurement& f : sink.measurements) {  // LiDAR frame at t_end
+    if (!(f.quality.degeneracy > 0.0) || f.quality.degenerate_direction.norm() < 0.5) continue;
     ++flagged;
     const Vec3 d_world =
-        (gtAt(sink.gt, f.t_end) * T_base_lidar).linear() * f.direction.normalized();
+        (gtAt(sink.gt, f.t_end) * T_base_lidar).linear() * f.quality.degenerate_direction.normalized();
     const double angle = std::acos(std::min(1.0, std::abs(d_world.dot(axis)))) * 180.0 / M_PI;
     worst = std::max(worst, angle);
     sum += angle;
@@ -95,7 +64,7 @@ TEST(LidarSimCorridor, DegenerateDirectionIsTheCorridorAxis) {
     // The degenerate direction carries a large variance (information clamped), not a
     // confident answer: the variance along it dominates the translational block.
     const Mat3 Ct = f.covariance.topLeftCorner<3, 3>();
-    const double var_along = f.direction.normalized().dot(Ct * f.direction.normalized());
+    const double var_along = f.quality.degenerate_direction.normalized().dot(Ct * f.quality.degenerate_direction.normalized());
     EXPECT_GT(var_along, 0.5 * Eigen::SelfAdjointEigenSolver<Mat3>(Ct).eigenvalues().maxCoeff());
   }
   std::printf("corridor: %d sweeps, %d valid, %d flagged degenerate; angle to the corridor axis "
