@@ -116,6 +116,7 @@ void applyLidarConfig(const dynamic_fusion_slam::LidarConfig& c,
   o.registration.degeneracy.floor_rotation_sigma = c.floor_rotation_sigma;
   o.deskew_accel_gain = c.deskew_accel_gain;
   o.fine_start_with_guess = c.fine_start_with_guess;
+  o.fine_start_min_inlier_fraction = c.fine_start_min_inlier_fraction;
   o.max_correction_translation = c.max_correction_translation;
   o.max_correction_rotation_deg = c.max_correction_rotation_deg;
   o.scan_voxel = c.scan_voxel;

@@ -45,6 +45,9 @@ std::string LidarOdometryOptions::validate() const {
   }
   if (!(max_time_gap > 0.0)) s << "max_time_gap must be > 0; ";
   if (!(scan_voxel >= 0.0)) s << "scan_voxel must be >= 0; ";
+  if (!(fine_start_min_inlier_fraction >= 0.0 && fine_start_min_inlier_fraction <= 1.0)) {
+    s << "fine_start_min_inlier_fraction must be in [0, 1]; ";
+  }
   if (!(deskew_accel_gain >= 0.0) || !std::isfinite(deskew_accel_gain)) s << "deskew_accel_gain must be finite and >= 0; ";
   if (!(accel_mean_time > 0.0) || !std::isfinite(accel_mean_time)) s << "accel_mean_time must be finite and > 0; ";
   return s.str();
@@ -73,6 +76,7 @@ void LidarOdometry::reset() {
   have_velocity_ = false;
   last_rel_ = Pose3::Identity();
   last_dt_ = 0.0;
+  last_inlier_ratio_ = -1.0;
   dropouts_ = 0;
   have_accel_mean_ = false;
   accel_mean_ = Vec3::Zero();
@@ -245,12 +249,24 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
     fine.initial_correspondence_distance = fine.max_correspondence_distance;
     fine.initial_point_to_plane = fine.max_point_to_plane;
     r.registration = registerFeatures(feats, map_.map(), initial, fine);
-    if (!plausible(r.registration)) {
+    const bool lost_inliers =
+        last_inlier_ratio_ > 0.0 &&
+        r.registration.inlier_ratio < opt_.fine_start_min_inlier_fraction * last_inlier_ratio_;
+    if (!plausible(r.registration) || lost_inliers) {
       const RegistrationResult first = r.registration;
-      r.registration = registerFeatures(feats, map_.map(), initial, opt_.registration);
-      r.registration.search_ms += first.search_ms;
-      r.registration.solve_ms += first.solve_ms;
-      appendNote(&r.note, "fine-start registration failed: coarse-to-fine again");
+      RegistrationResult coarse = registerFeatures(feats, map_.map(), initial, opt_.registration);
+      coarse.search_ms += first.search_ms;
+      coarse.solve_ms += first.solve_ms;
+      const bool keep_first = plausible(first) && !(plausible(coarse) && coarse.inlier_ratio > first.inlier_ratio);
+      if (keep_first) {
+        r.registration.search_ms = coarse.search_ms;
+        r.registration.solve_ms = coarse.solve_ms;
+      } else {
+        r.registration = coarse;
+      }
+      appendNote(&r.note, lost_inliers && plausible(first)
+                              ? "fine-start registration lost inliers: coarse-to-fine again"
+                              : "fine-start registration failed: coarse-to-fine again");
     }
   } else {
     r.registration = registerFeatures(feats, map_.map(), initial, opt_.registration);
@@ -331,6 +347,7 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
 
   last_rel_ = rel;
   last_dt_ = dt;
+  last_inlier_ratio_ = r.registration.inlier_ratio;
   have_velocity_ = dt < opt_.max_time_gap;
   pose_ = T;
   last_stamp_ = sweep.stamp;

@@ -76,4 +76,5 @@ TEST(LidarParameters, ReconfigureIsCleanedAndAcceptedByTheCore) {
   EXPECT_DOUBLE_EQ(lo.registration.degeneracy.floor_rotation_sigma, d.registration.degeneracy.floor_rotation_sigma);
   EXPECT_DOUBLE_EQ(lo.deskew_accel_gain, d.deskew_accel_gain);
   EXPECT_EQ(lo.fine_start_with_guess, d.fine_start_with_guess);
+  EXPECT_DOUBLE_EQ(lo.fine_start_min_inlier_fraction, d.fine_start_min_inlier_fraction);
 }

@@ -41,8 +41,11 @@ struct LidarOdometryOptions {
   double max_time_gap = 1.0;            ///< [s] longer gap: constant-velocity guess reset to 0
   /// With a motion guess (prediction or constant velocity) register at the final gates from
   /// the first iteration (no coarse stage); the coarse-to-fine schedule runs again when that
-  /// fails or moves implausibly far.
+  /// fails, moves implausibly far, or keeps fewer inliers than fine_start_min_inlier_fraction
+  /// of the previous sweep's share (a guess off by more than the final gates loses inliers
+  /// instead of failing); the result with the larger inlier share is kept.
   bool fine_start_with_guess = true;
+  double fine_start_min_inlier_fraction = 0.8;  ///< [0, 1]
   /// Covariance of the constant-velocity deskew error: without a prediction the translation
   /// over a sweep is the previous one, so a measurement misses about this share of the change
   /// of motion a dt^2 (measured 0.7-0.9 on the simulator), with a the accelerometer's deviation
@@ -120,6 +123,7 @@ class LidarOdometry {
   bool have_velocity_ = false;
   Pose3 last_rel_ = Pose3::Identity();
   double last_dt_ = 0.0;
+  double last_inlier_ratio_ = -1.0;     ///< of the previous registered sweep (-1: none)
   int dropouts_ = 0;
   bool have_accel_mean_ = false;
   Vec3 accel_mean_ = Vec3::Zero();      ///< running mean of the specific force, LiDAR frame [m/s^2]
