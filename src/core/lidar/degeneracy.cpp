@@ -25,6 +25,9 @@ std::string DegeneracyOptions::validate() const {
   if (!(floor_translation_sigma >= 0.0) || !(floor_rotation_sigma >= 0.0)) {
     s << "covariance floors must be >= 0; ";
   }
+  if (!(partial_variance_exponent >= 0.0) || !std::isfinite(partial_variance_exponent)) {
+    s << "partial_variance_exponent must be finite and >= 0; ";
+  }
   return s.str();
 }
 
@@ -106,6 +109,15 @@ Mat6 covarianceFromHessian(const DegeneracyAnalysis& a, double residual_sigma, c
   dvec << kt, kt, kt, kr / L, kr / L, kr / L;  // the scales and the normalisation in one
   const Mat6 D = dvec.asDiagonal();
   Mat6 S = D * Sn * D;
+  const Vec3 dir = a.degenerate_direction;
+  if (a.degeneracy > 0.0 && a.degeneracy < 1.0 && opt.partial_variance_exponent > 0.0 && dir.norm() > 0.5) {
+    // Partial degeneracy: the variance along the flagged direction times
+    // (well_ratio / ratio)^exponent = (well_ratio / degenerate_ratio)^(exponent * measure).
+    const Vec3 u = dir.normalized();
+    const double f = std::pow(opt.well_ratio / opt.degenerate_ratio, opt.partial_variance_exponent * a.degeneracy);
+    const double v = u.dot(S.topLeftCorner<3, 3>() * u);
+    S.topLeftCorner<3, 3>() += ((f - 1.0) * v) * (u * u.transpose());
+  }
   S.topLeftCorner<3, 3>() += Mat3::Identity() * opt.floor_translation_sigma * opt.floor_translation_sigma;
   S.bottomRightCorner<3, 3>() += Mat3::Identity() * opt.floor_rotation_sigma * opt.floor_rotation_sigma;
   return 0.5 * (S + S.transpose());

@@ -178,6 +178,46 @@ TEST(LidarDegeneracy, HandMadeHessian) {
   EXPECT_TRUE(covarianceFromHessian(c, 0.1, o).allFinite());
 }
 
+// A partially degenerate direction (ratio between degenerate_ratio and well_ratio) keeps its
+// information but its variance grows continuously with (well_ratio / ratio)^exponent: 1 at
+// well_ratio, monotone as the ratio falls, the other axes untouched.
+TEST(LidarDegeneracy, PartialDegeneracyVarianceGrowsContinuously) {
+  DegeneracyOptions o;
+  o.floor_translation_sigma = o.floor_rotation_sigma = 0.0;
+  o.variance_scale_translation = o.variance_scale_rotation = 1.0;
+  ASSERT_GT(o.partial_variance_exponent, 0.0);
+  auto varX = [&](double ratio, const DegeneracyOptions& opt, double* var_y) {
+    Mat6 H = Mat6::Identity() * 1000.0;
+    H(0, 0) = ratio * 1000.0;
+    const DegeneracyAnalysis a = analyseHessian(H, 1.0, opt);
+    const Mat6 C = covarianceFromHessian(a, 0.02, opt);
+    if (var_y != nullptr) *var_y = C(1, 1);
+    return C(0, 0);
+  };
+  const double s2 = 0.02 * 0.02;
+  double var_y = 0.0;
+  // At and above well_ratio: plain sigma^2 / lambda.
+  EXPECT_NEAR(varX(o.well_ratio, o, &var_y), s2 / (o.well_ratio * 1000.0), 1e-12);
+  EXPECT_NEAR(var_y, s2 / 1000.0, 1e-15);
+  EXPECT_NEAR(varX(0.5, o, nullptr), s2 / 500.0, 1e-12);
+  // Between: the factor (well / ratio)^p on top of sigma^2 / lambda.
+  const double r = std::sqrt(o.well_ratio * o.degenerate_ratio);
+  EXPECT_NEAR(varX(r, o, &var_y) / (s2 / (r * 1000.0)), std::pow(o.well_ratio / r, o.partial_variance_exponent), 1e-6);
+  EXPECT_NEAR(var_y, s2 / 1000.0, 1e-15);
+  double prev = varX(o.well_ratio, o, nullptr);
+  for (double q = o.well_ratio * 0.9; q > o.degenerate_ratio * 1.01; q *= 0.9) {
+    const double v = varX(q, o, nullptr);
+    EXPECT_GT(v, prev * 1.1) << "ratio " << q;
+    prev = v;
+  }
+  // Exponent 0: the previous behaviour (no growth); negative: invalid.
+  DegeneracyOptions off = o;
+  off.partial_variance_exponent = 0.0;
+  EXPECT_NEAR(varX(r, off, nullptr), s2 / (r * 1000.0), 1e-12);
+  off.partial_variance_exponent = -1.0;
+  EXPECT_NE(off.validate(), "");
+}
+
 TEST(LidarRegistration, SmallGicpRealPairFromIdentity) {
   DFS_REQUIRE_DATA("small_gicp");
   pcl::PointCloud<pcl::PointXYZ> src_xyz, tgt_xyz;

@@ -12,7 +12,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -73,6 +75,61 @@ TEST(LidarSimCorridor, DegenerateDirectionIsTheCorridorAxis) {
   ASSERT_GE(flagged, sink.valid * 8 / 10) << "the corridor must be flagged in most sweeps";
   EXPECT_EQ(within, flagged) << "worst angle " << worst << " deg";
   EXPECT_LE(worst, 20.0);
+}
+
+// The partially degenerate sweeps (measure between 0 and 1: not clamped, not remapped) must
+// not be confident wrong answers: the error along the corridor axis (exact simulated truth,
+// LiDAR frame at t_end), divided by the stated sigma along the flagged direction (the
+// corridor axis when a sweep is not flagged), stays within 3 in at least 95 % of the steps.
+TEST(LidarSimCorridor, AlongAxisErrorCoveredByTheStatedSigma) {
+  sim::ScenarioOptions so =
+      sim::loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/corridor.yaml");
+  so.duration = 30.0;
+  so.camera.enabled = false;
+  so.wheel.enabled = false;
+  so.faults.clear();
+  sim::Simulator simulator(so);
+  const Vec3 axis = simulator.world().degenerateAxis().normalized();
+  l::LidarOdometryOptions opt = simLidarOptions(so.lidar);
+  opt.R_lidar_imu =
+      simulator.rig().T_base_lidar.linear().transpose() * simulator.rig().T_base_imu.linear();
+  l::LidarOdometry lo(opt);
+  dfs_test::LidarSimSink sink(lo);
+  simulator.run(sink);
+  const Pose3 T_bl = simulator.rig().T_base_lidar;
+  ASSERT_GE(sink.valid, 250);
+
+  // Bins of the degeneracy measure: 0, (0, 0.5], (0.5, 1), 1.
+  const char* names[4] = {"0", "(0,0.5]", "(0.5,1)", "1"};
+  int n[4] = {0, 0, 0, 0}, covered[4] = {0, 0, 0, 0};
+  double sq_err[4] = {0, 0, 0, 0}, sum_sigma[4] = {0, 0, 0, 0}, worst[4] = {0, 0, 0, 0};
+  int total = 0, total_covered = 0;
+  for (const SensorMeasurement& m : sink.measurements) {
+    const Pose3 Ts = simulator.trajectory().pose(m.t_start) * T_bl;
+    const Pose3 Te = simulator.trajectory().pose(m.t_end) * T_bl;
+    const Pose3 E = m.pose.inverse() * (Ts.inverse() * Te);
+    const bool flagged = m.quality.degeneracy > 0.0 && m.quality.degenerate_direction.norm() > 0.5;
+    const Vec3 d = flagged ? Vec3(m.quality.degenerate_direction.normalized())
+                           : Vec3(Te.linear().transpose() * axis);
+    const double err = std::abs(E.translation().dot(d));
+    const double sigma = std::sqrt(d.dot(m.covariance.topLeftCorner<3, 3>() * d));
+    const double z = err / sigma;
+    const int b = m.quality.degeneracy <= 0.0 ? 0 : m.quality.degeneracy <= 0.5 ? 1 : m.quality.degeneracy < 1.0 ? 2 : 3;
+    ++n[b];
+    sq_err[b] += err * err;
+    sum_sigma[b] += sigma;
+    worst[b] = std::max(worst[b], z);
+    if (z <= 3.0) ++covered[b], ++total_covered;
+    ++total;
+  }
+  for (int b = 0; b < 4; ++b) {
+    if (n[b] == 0) continue;
+    std::printf("corridor degeneracy %-8s: %3d steps, along-axis error rms %.4f m, mean sigma %.4f m, "
+                "within 3 sigma %3d (worst %.1f)\n",
+                names[b], n[b], std::sqrt(sq_err[b] / n[b]), sum_sigma[b] / n[b], covered[b], worst[b]);
+  }
+  std::printf("corridor: %d of %d steps within 3 sigma along the axis\n", total_covered, total);
+  EXPECT_GE(total_covered, total * 95 / 100);
 }
 
 }  // namespace

@@ -15,6 +15,12 @@
  *    map patches, the map carries the noise and deskew errors of its keyframes): sigma^2 H^-1
  *    alone is ~60 times too small in variance on the simulator, the rotation more than the
  *    translation.
+ *  - Partial degeneracy (measure strictly between 0 and 1: not clamped, not remapped): the
+ *    variance along the degenerate direction (translation) is multiplied by
+ *    (well_ratio / r)^partial_variance_exponent, r = lambda_min / lambda_max, i.e. it grows
+ *    continuously with the measure from 1 at measure 0. In the simulator's corridor the weak
+ *    (spurious) along-axis constraints of such sweeps (measure ~0.55-0.9) give errors of
+ *    ~0.16 m RMS against a stated 2 cm; the factor makes the stated sigma ~10 cm.
  *  - Remapping: the projector onto the well-constrained subspace keeps the solution at the
  *    initial guess along the degenerate directions.
  *  - Degeneracy measure in [0,1]: 0 when lambda_min/lambda_max >= well_ratio, 1 when it is
@@ -51,6 +57,9 @@ struct DegeneracyOptions {
   /// covariance ~3x too large in variance on fault-free data and blind to the scan geometry).
   double floor_translation_sigma = 0.001;  ///< [m]
   double floor_rotation_sigma = 0.0002;    ///< [rad]
+  /// Variance growth of partially degenerate directions (file comment); 0: off. Calibrated
+  /// with test_lidar_sim_corridor: 2.1 covers 95 % of the along-axis errors within 3 sigma.
+  double partial_variance_exponent = 2.5;
   std::string validate() const;     ///< empty when valid
 };
 
