@@ -6,6 +6,7 @@
 // of bad clouds.
 #include "dynamic_fusion_slam/core/sim/scenario.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
+#include "map_surface_check.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <dynamic_fusion_slam/SaveMap.h>
@@ -13,7 +14,6 @@
 #include <gtest/gtest.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
-#include <octomap/OcTree.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
@@ -21,7 +21,6 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -81,38 +80,8 @@ struct Listener {
   std::map<std::string, std::string> keys;
 };
 
-std::vector<Eigen::Vector3d> cloudPoints(const sensor_msgs::PointCloud2& m) {
-  std::vector<Eigen::Vector3d> out;
-  sensor_msgs::PointCloud2ConstIterator<float> x(m, "x"), y(m, "y"), z(m, "z");
-  for (; x != x.end(); ++x, ++y, ++z) out.emplace_back(*x, *y, *z);
-  return out;
-}
-
-/// Share of @p pts with a static surface of @p world within @p radius (26 ray directions).
-double nearSurfaceShare(const sim::World& world, const std::vector<Eigen::Vector3d>& pts, double radius,
-                        std::size_t stride = 1) {
-  std::vector<Eigen::Vector3d> dirs;
-  for (int i = -1; i <= 1; ++i)
-    for (int j = -1; j <= 1; ++j)
-      for (int k = -1; k <= 1; ++k)
-        if (i || j || k) dirs.push_back(Eigen::Vector3d(i, j, k).normalized());
-  std::size_t near = 0, n = 0;
-  const double no_movers = -1e9;  // movers are not active at this time
-  for (std::size_t p = 0; p < pts.size(); p += stride) {
-    ++n;
-    for (const auto& d : dirs) {
-      sim::Ray r;
-      r.o = pts[p];
-      r.d = d;
-      sim::Hit h;
-      if (world.raycast(r, 0.0, radius, no_movers, h)) {
-        ++near;
-        break;
-      }
-    }
-  }
-  return n ? static_cast<double>(near) / n : 0.0;
-}
+using dfs_map_test::cloudPoints;
+using dfs_map_test::nearSurfaceShare;
 
 long key(const std::map<std::string, std::string>& k, const std::string& name) {
   auto it = k.find(name);
@@ -187,9 +156,7 @@ TEST(MapNodelet, MapsFromTheBagSavedAndBadInputDiagnosed) {
   EXPECT_GT(vox_share, 0.9) << "occupied voxels off the world's surfaces";
   // The same for the voxels at wall height only (floor and ceiling excluded), so that a
   // misplaced map cannot pass on its floor alone.
-  std::vector<Eigen::Vector3d> walls;
-  for (const auto& v : vox)
-    if (v.z() > 0.5 && v.z() < 2.0) walls.push_back(v);
+  const std::vector<Eigen::Vector3d> walls = dfs_map_test::heightBand(vox, 0.5, 2.0);
   ASSERT_GT(walls.size(), 500u);
   const double wall_share = nearSurfaceShare(world, walls, 0.3);
   EXPECT_GT(wall_share, 0.9) << "wall-height voxels off the world's surfaces";
@@ -234,24 +201,9 @@ TEST(MapNodelet, MapsFromTheBagSavedAndBadInputDiagnosed) {
   lock.unlock();
 
   // ~save_map writes the four files; the .bt reads back.
+  dfs_map_test::expectSaveMapWrites(prefix, 0.15, vox.size());
+  if (HasFatalFailure()) return;
   dynamic_fusion_slam::SaveMap srv;
-  srv.request.path_prefix = prefix;
-  ASSERT_TRUE(ros::service::waitForService("/mapping/save_map", 5000));
-  ASSERT_TRUE(ros::service::call("/mapping/save_map", srv));
-  EXPECT_TRUE(srv.response.success) << srv.response.message;
-  ASSERT_EQ(srv.response.files.size(), 4u);
-  for (const char* suffix : {".bt", ".ot", "_grid.png", "_points.txt"}) {
-    bool listed = false;
-    for (const auto& f : srv.response.files) listed |= f == prefix + suffix;
-    EXPECT_TRUE(listed) << suffix;
-    EXPECT_TRUE(std::ifstream(prefix + suffix).good()) << prefix + suffix;
-  }
-  octomap::OcTree bt(prefix + ".bt");
-  std::size_t occ = 0;
-  for (auto it = bt.begin_leafs(); it != bt.end_leafs(); ++it) occ += bt.isNodeOccupied(*it);
-  EXPECT_NEAR(bt.getResolution(), 0.15, 1e-9);
-  EXPECT_GT(occ, 0u);
-  EXPECT_NEAR(static_cast<double>(occ), static_cast<double>(vox.size()), 0.2 * vox.size());
   srv.request.path_prefix = "";  // the default prefix
   ASSERT_TRUE(ros::service::call("/mapping/save_map", srv));
   EXPECT_TRUE(srv.response.success) << srv.response.message;
