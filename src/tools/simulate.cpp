@@ -13,6 +13,9 @@
 #include "dynamic_fusion_slam/ros/sim_conversions.h"
 
 #include <rosbag/bag.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <boost/make_shared.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -99,8 +102,19 @@ class BagSink : public sim::SimSink {
     tum_ << std::fixed << std::setprecision(6) << epoch_ + n.t << ' ' << std::setprecision(9) << p.x() << ' ' << p.y()
          << ' ' << p.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
   }
+  /// /tf_static once, on a latched connection (as `rosbag record` stores a latched topic):
+  /// `rosbag play` then advertises it latched, so nodes that subscribe after the first
+  /// message (nodelets still loading, rviz) still get the extrinsics.
   void writeStatic() {
-    write("/tf_static", 0.0, sc::toStaticTf(sim_.rig(), sc::toStamp(0.0, epoch_), frames_));
+    const tf2_msgs::TFMessage msg = sc::toStaticTf(sim_.rig(), sc::toStamp(0.0, epoch_), frames_);
+    auto header = boost::make_shared<ros::M_string>();
+    (*header)["type"] = ros::message_traits::datatype(msg);
+    (*header)["md5sum"] = ros::message_traits::md5sum(msg);
+    (*header)["message_definition"] = ros::message_traits::definition(msg);
+    (*header)["callerid"] = "/simulate";
+    (*header)["latching"] = "1";
+    bag_.write("/tf_static", sc::toStamp(0.0, epoch_), msg, header);
+    ++counts_["/tf_static"];
   }
   const std::map<std::string, std::size_t>& counts() const { return counts_; }
 

@@ -1,10 +1,13 @@
 // Reads the input monitor's /diagnostics while a simulated bag plays: each expected topic
 // must arrive with the right type (typed subscription), frame and rate; the bag's static
-// extrinsics and ground truth must reach the graph too.
+// extrinsics and ground truth must reach the graph too, and the bag must store /tf_static on
+// a latched connection (so that `rosbag play` latches it for nodes that subscribe late).
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <tf2_msgs/TFMessage.h>
 #include <sys/stat.h>
 #include <xmlrpcpp/XmlRpcValue.h>
@@ -88,6 +91,23 @@ TEST(SimBagInputs, EveryTopicArrivesWithTypeFrameAndRate) {
     EXPECT_TRUE(l.static_children.count(f)) << "no static transform to " << f;
   }
   EXPECT_GT(l.ground_truth, 10);
+}
+
+TEST(SimBagInputs, StaticTransformsAreLatchedInTheBag) {
+  ros::NodeHandle pnh("~");
+  std::string file;
+  pnh.getParam("bag", file);
+  rosbag::Bag bag;
+  bag.open(file, rosbag::bagmode::Read);
+  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf_static"}));
+  ASSERT_EQ(view.size(), 1u);
+  ASSERT_EQ(view.getConnections().size(), 1u);
+  const rosbag::ConnectionInfo* c = view.getConnections()[0];
+  ASSERT_TRUE(c->header);
+  const auto it = c->header->find("latching");
+  ASSERT_NE(it, c->header->end()) << "/tf_static connection without a latching field";
+  EXPECT_EQ(it->second, "1");
+  EXPECT_EQ(c->datatype, "tf2_msgs/TFMessage");
 }
 
 }  // namespace
