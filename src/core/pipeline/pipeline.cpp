@@ -41,7 +41,9 @@ void Pipeline::record() {
 }
 
 void Pipeline::addImu(const ImuSample& sample) {
-  if (lidar_ && sample.gyro.allFinite() && std::isfinite(sample.t) &&
+  // Buffered with or without a LiDAR front-end: in bag playback it is installed at the first
+  // sweep (once the extrinsic is known), and that sweep needs the IMU before it for deskew.
+  if (sample.gyro.allFinite() && std::isfinite(sample.t) &&
       (lidar_imu_.empty() || sample.t > lidar_imu_.back().t)) {
     lidar_imu_.push_back(sample);
     while (lidar_imu_.size() > 2 && lidar_imu_.front().t < sample.t - 1.0) lidar_imu_.pop_front();
@@ -128,7 +130,6 @@ visual::VisualOdometryResult Pipeline::addRgbd(double t, const cv::Mat& image,
 
 std::string Pipeline::setLidarOdometry(std::unique_ptr<lidar::LidarOdometry> lo,
                                        const Pose3& T_base_lidar) {
-  lidar_imu_.clear();
   if (!lo) {
     lidar_.reset();
     return "";

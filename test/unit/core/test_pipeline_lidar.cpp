@@ -105,6 +105,32 @@ TEST(PipelineLidar, SweepsBecomeBodyFrameOdometry) {
   EXPECT_LT(rot, 0.5 * M_PI / 180.0);
 }
 
+// Bag playback installs the front-end at the first sweep (when the extrinsic is known): the
+// IMU received before must already be buffered, or that sweep is mapped without deskew.
+TEST(PipelineLidar, ImuBeforeTheFrontEndIsBufferedForTheFirstSweep) {
+  Pipeline p(lidarDeadReckoning());
+  for (int i = 0; i <= 300; ++i) {  // 1.5 s at 200 Hz, no front-end yet
+    ImuSample s;
+    s.t = 0.005 * i;
+    s.gyro = Vec3(0.0, 0.0, 0.5);
+    s.accel = Vec3(0.0, 0.0, 9.81);
+    p.addImu(s);
+  }
+  // The last second is kept (bounded), not everything and not nothing.
+  EXPECT_GE(p.lidarImuBuffered(), 199u);
+  EXPECT_LE(p.lidarImuBuffered(), 203u);
+  const std::size_t before = p.lidarImuBuffered();
+  sim::ScenarioOptions so =
+      sim::loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/indoor_hall.yaml");
+  ASSERT_EQ(p.setLidarOdometry(std::make_unique<l::LidarOdometry>(simLidarOptions(so.lidar))), "");
+  EXPECT_EQ(p.lidarImuBuffered(), before) << "installing the front-end keeps the buffer";
+  ImuSample nan;
+  nan.t = 2.0;
+  nan.gyro = Vec3(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
+  p.addImu(nan);
+  EXPECT_EQ(p.lidarImuBuffered(), before) << "a non-finite gyro is not buffered";
+}
+
 TEST(PipelineLidar, WithoutFrontEndSweepsAreDropped) {
   Pipeline p(lidarDeadReckoning());
   l::LidarSweep s;

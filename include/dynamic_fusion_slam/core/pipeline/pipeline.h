@@ -60,14 +60,18 @@ class Pipeline {
   /**
    * Gives the pipeline its own LiDAR front-end (nullptr removes it). @p T_base_lidar [m, rad]
    * is the extrinsic LiDAR -> body: the IMU samples addImu() receives (body frame) are
-   * buffered for deskew with R_lidar_imu = R_base_lidar^T (set here in the front-end's
-   * options), and each measurement is converted to the body frame (lidar::toBodyFrame).
+   * buffered for deskew (the last second, also before a front-end is installed, so that a
+   * front-end set up at the first sweep deskews it) with R_lidar_imu = R_base_lidar^T (set
+   * here in the front-end's options), and each measurement is converted to the body frame
+   * (lidar::toBodyFrame).
    * Returns the front-end's option error (then nothing is installed), "" on success.
    */
   std::string setLidarOdometry(std::unique_ptr<lidar::LidarOdometry> lo,
                                const Pose3& T_base_lidar = Pose3::Identity());
   bool hasLidarOdometry() const { return static_cast<bool>(lidar_); }
   const lidar::LidarOdometry* lidarOdometry() const { return lidar_.get(); }
+  /// IMU samples buffered for the LiDAR deskew (the last second).
+  std::size_t lidarImuBuffered() const { return lidar_imu_.size(); }
   /**
    * One sweep (LiDAR frame, stamp = sweep start [s]) through the owned front-end with the
    * buffered IMU; its body-frame measurement goes to the estimator when valid (the first
@@ -129,7 +133,7 @@ class Pipeline {
 
   std::unique_ptr<lidar::LidarOdometry> lidar_;
   Pose3 T_base_lidar_ = Pose3::Identity();
-  std::deque<ImuSample> lidar_imu_;  ///< body-frame IMU kept for deskew (about 1 s)
+  std::deque<ImuSample> lidar_imu_;  ///< body-frame IMU kept for deskew (about 1 s, always)
   long lidar_sweeps_ = 0;
   long lidar_valid_ = 0;
   std::map<std::string, long> lidar_drops_;  ///< reason (text before the first ':') -> count
