@@ -114,7 +114,9 @@ void applyLidarConfig(const dynamic_fusion_slam::LidarConfig& c,
   o.registration.degeneracy.variance_scale_rotation = c.variance_scale_rotation;
   o.registration.degeneracy.floor_translation_sigma = c.floor_translation_sigma;
   o.registration.degeneracy.floor_rotation_sigma = c.floor_rotation_sigma;
+  o.registration.degeneracy.partial_variance_exponent = c.partial_variance_exponent;
   o.deskew_accel_gain = c.deskew_accel_gain;
+  o.imu_velocity_guess = c.imu_velocity_guess;
   o.fine_start_with_guess = c.fine_start_with_guess;
   o.fine_start_min_inlier_fraction = c.fine_start_min_inlier_fraction;
   o.max_correction_translation = c.max_correction_translation;

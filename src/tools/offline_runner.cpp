@@ -11,7 +11,7 @@
  *                           topics (camera model from camera_info + /tf_static) or on the
  *                           simulator's camera (rendering enabled); e.g. stereo-only odometry:
  *                           --visual stereo --source odometry --sensor stereo
- *   [--lidar [--lidar-rings N] [--lidar-no-deskew]]  runs the LiDAR front-end in the pipeline on the bag's
+ *   [--lidar [--lidar-rings N] [--lidar-no-deskew] [--lidar-imu-guess]]  runs the LiDAR front-end in the pipeline on the bag's
  *                           /points_raw (extrinsic from /tf_static) or on the simulator's
  *                           LiDAR; e.g. LiDAR-only odometry: --lidar --source odometry --sensor lidar
  *
@@ -96,7 +96,7 @@ void usage() {
   std::cerr << "usage: offline_runner (--bag FILE | --scenario FILE.yaml) --out PREFIX [--estimator NAME]\n"
                "         [--source imu|odometry|imu_odometry] [--sensor ID] [--no-odom]\n"
                "         [--imu-topic T] [--odom-topic T] [--start S] [--duration S]\n"
-               "         [--visual stereo|rgbd] [--lidar [--lidar-rings N] [--lidar-no-deskew]]\n"
+               "         [--visual stereo|rgbd] [--lidar [--lidar-rings N] [--lidar-no-deskew] [--lidar-imu-guess]]\n"
                "         [--estimator sliding_window [--static] [--imu-noise GYRO ACCEL]]\n"
                "  --estimator dead_reckoning (default) or sliding_window (the adaptive fusion);\n"
                "  --static: sliding_window with every adaptive mechanism off; --imu-noise: white-noise\n"
@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
   dfs::BagInputOptions in;
   int lidar_rings = 16;
   bool lidar_deskew = true;
+  bool lidar_imu_guess = false;
   bool static_fusion = false;    // sliding_window with every adaptive mechanism off
   bool imu_noise_given = false;  // else: the scenario's IMU (--scenario) or the defaults
   for (int i = 1; i < argc; ++i) {
@@ -134,6 +135,7 @@ int main(int argc, char** argv) {
     else if (a == "--lidar") in.lidar = true;
     else if (a == "--lidar-rings" && has) lidar_rings = std::atoi(argv[++i]);
     else if (a == "--lidar-no-deskew") lidar_deskew = false;
+    else if (a == "--lidar-imu-guess") lidar_imu_guess = true;
     else if (a == "--static") static_fusion = true;
     else if (a == "--imu-noise" && i + 2 < argc) {
       est.sliding_window.imu.gyro_noise_density = std::atof(argv[++i]);
@@ -186,10 +188,11 @@ int main(int argc, char** argv) {
     pipeline.setVisualOdometry(std::move(vo));
     return true;
   };
-  sinks.lidar_setup = [&pipeline, lidar_rings, lidar_deskew](const dfs::core::Pose3& T_base_lidar) {
+  sinks.lidar_setup = [&pipeline, lidar_rings, lidar_deskew, lidar_imu_guess](const dfs::core::Pose3& T_base_lidar) {
     dfs::core::lidar::LidarOdometryOptions lo;
     lo.preprocess.num_rings = lidar_rings;
     lo.deskew = lidar_deskew;
+    lo.imu_velocity_guess = lidar_imu_guess;
     const std::string why =
         pipeline.setLidarOdometry(std::make_unique<dfs::core::lidar::LidarOdometry>(lo), T_base_lidar);
     if (!why.empty()) std::cerr << "lidar front-end not configured: " << why << "\n";
@@ -220,6 +223,7 @@ int main(int argc, char** argv) {
       if (so.lidar.enabled) {
         dfs::core::lidar::LidarOdometryOptions lo = dfs::core::simLidarOptions(so.lidar);
         lo.deskew = lidar_deskew;
+        lo.imu_velocity_guess = lidar_imu_guess;
         const std::string why = pipeline.setLidarOdometry(
             std::make_unique<dfs::core::lidar::LidarOdometry>(lo), simulator.rig().T_base_lidar);
         if (!why.empty()) {

@@ -7,6 +7,7 @@
 #
 #   test/benchmarks/lidar_sim_ate.sh [BIN_DIR] [DURATION_S=60] [OUT_DIR=/tmp/dfs_lidar_sim]
 # BIN_DIR holds offline_runner and evaluate_trajectory (default: $DFS_WS/devel/lib/dynamic_fusion_slam).
+# LIDAR_ARGS (environment): extra front-end flags for offline_runner, e.g. --lidar-imu-guess.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BIN="${1:-${DFS_WS:-${TMPDIR:-/tmp}/dfs_ws}/devel/lib/dynamic_fusion_slam}"
@@ -22,11 +23,11 @@ for scenario in indoor_hall outdoor_park; do
   echo "=== ${scenario}: ${DURATION} s, LiDAR-only odometry"
   "${BIN}/offline_runner" --scenario "${ROOT}/scenarios/${scenario}.yaml" --out "${prefix}" \
       --duration "${DURATION}" --lidar --estimator dead_reckoning --source odometry \
-      --sensor lidar --no-odom
+      --sensor lidar --no-odom ${LIDAR_ARGS:-}
   "${BIN}/evaluate_trajectory" --gt "${prefix}.gt.tum" --est "${prefix}.tum" --align se3 \
       --interpolate | tee "${prefix}_eval.txt"
   ate=$(grep -i -m1 "ate" "${prefix}_eval.txt" || true)
   summary+=("${scenario}: ${ate}")
 done
-echo "=== summary (LiDAR-only, ${DURATION} s each)"
+echo "=== summary (LiDAR-only, ${DURATION} s each${LIDAR_ARGS:+, ${LIDAR_ARGS}})"
 printf '%s\n' "${summary[@]}"

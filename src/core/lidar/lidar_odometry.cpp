@@ -182,6 +182,15 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
       have_guess = true;
     }
   }
+  if (opt_.imu_velocity_guess && initialised_ && imu != nullptr && prediction == nullptr && have_velocity_ &&
+      have_accel_mean_ && dt < opt_.max_time_gap && last_dt_ > 0.0) {
+    // The velocity change between the two intervals' midpoints from the accelerometer.
+    Vec3 a_now;
+    if (meanAccel(*imu, last_t_end_ - 0.5 * dt, last_t_end_ + 0.5 * dt, opt_.R_lidar_imu, &a_now)) {
+      guess.translation() += (0.5 * (last_dt_ + dt) * dt) * (a_now - accel_mean_);
+      appendNote(&r.note, "IMU velocity guess");
+    }
+  }
 
   // --- deskew to the sweep end ------------------------------------------------------------
   // The translation over the sweep is known only from a prediction or a velocity; the gyro

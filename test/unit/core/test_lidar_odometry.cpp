@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -274,6 +275,67 @@ TEST(LidarOdometrySequence, GyroDeskewIncludingTheFirstSweepBeatsNoDeskew) {
   EXPECT_LT(imu.max_err, 0.03);
   EXPECT_LT(cv.max_err, 0.03);
   EXPECT_GT(raw.max_err, imu.max_err);
+}
+
+namespace {
+/// 0.5 m/s along x, accelerating at 2 m/s^2 from 0.5 s to 1.5 s (IMU frame = LiDAR frame, the
+/// accelerometer measures it on top of gravity), 25 sweeps; max position error of pose_odom
+/// and the number of sweeps whose note says the IMU velocity guess was used.
+double runAcceleration(bool imu_velocity_guess, int* guessed) {
+  const auto world = dfs_test::roomWorld();
+  dfs_test::SensorModel s;
+  s.noise = 0.003;
+  const double a = 2.0;
+  auto x = [&](double t) {
+    const double ta = std::min(std::max(t - 0.5, 0.0), 1.0);
+    return -3.0 + 0.5 * t + 0.5 * a * ta * ta + a * ta * std::max(t - 1.5, 0.0);
+  };
+  auto truth = [&](double t) { return dfs_test::makePose(x(t), -1.0, 0.0, 0.0); };
+  LidarOdometryOptions o;
+  o.imu_velocity_guess = imu_velocity_guess;
+  LidarOdometry odo(o);
+  std::vector<ImuSample> imu;
+  Pose3 first_end = Pose3::Identity();
+  double worst = 0.0;
+  *guessed = 0;
+  for (int k = 0; k < 25; ++k) {
+    const double t0 = 0.1 * k;
+    s.seed = 70 + k;
+    const auto sw = dfs_test::simulateSweep(world, s, [&](double tau) { return truth(t0 + tau); }, t0);
+    while (imu.empty() || imu.back().t < t0 + 0.1 - 1e-9) {
+      ImuSample m;
+      m.t = imu.empty() ? t0 - 0.05 : imu.back().t + 0.005;
+      m.gyro = Vec3::Zero();
+      m.accel = Vec3((m.t > 0.5 && m.t < 1.5) ? a : 0.0, 0, 9.81);
+      imu.push_back(m);
+    }
+    const LidarResult r = odo.process(sw, &imu);
+    if (r.note.find("IMU velocity guess") != std::string::npos) ++*guessed;
+    const double t_end = t0 + 0.1 * 1799 / 1800;
+    if (k == 0) {
+      first_end = truth(t_end);
+      continue;
+    }
+    if (!r.valid) return std::numeric_limits<double>::infinity();
+    worst = std::max(worst, ((first_end.inverse() * truth(t_end)).inverse() * r.pose_odom).translation().norm());
+  }
+  return worst;
+}
+}  // namespace
+
+// The IMU velocity guess (off by default) adds the accelerometer's velocity change to the
+// constant-velocity translation: used on every sweep once a velocity and the running mean
+// exist, and no worse under a 2 m/s^2 acceleration.
+TEST(LidarOdometrySequence, ImuVelocityGuessUnderAcceleration) {
+  int guessed_on = 0, guessed_off = 0;
+  const double on = runAcceleration(true, &guessed_on);
+  const double off = runAcceleration(false, &guessed_off);
+  std::printf("2 m/s^2: max position error with the IMU velocity guess %.4f m, constant velocity %.4f m\n", on,
+              off);
+  EXPECT_EQ(guessed_off, 0);
+  EXPECT_GE(guessed_on, 20);
+  EXPECT_LT(on, 0.03);
+  EXPECT_LE(on, off + 0.002);
 }
 
 namespace {

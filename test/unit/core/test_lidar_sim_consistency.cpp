@@ -64,7 +64,7 @@ struct Consistency {
 /// Runs @p scenario for @p duration [s] and evaluates it with the truth shifted by each of
 /// @p shifts [s] (the first result is unshifted).
 std::vector<Consistency> run(const std::string& scenario, double duration, const std::vector<double>& shifts,
-                             l::DegeneracyOptions* dopt_out, int* sweeps) {
+                             l::DegeneracyOptions* dopt_out, int* sweeps, bool imu_velocity_guess = false) {
   sim::ScenarioOptions so = sim::loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/" + scenario + ".yaml");
   so.duration = duration;
   so.camera.enabled = false;
@@ -72,6 +72,7 @@ std::vector<Consistency> run(const std::string& scenario, double duration, const
   so.faults.clear();
   sim::Simulator simulator(so);
   l::LidarOdometryOptions opt = simLidarOptions(so.lidar);
+  opt.imu_velocity_guess = imu_velocity_guess;
   opt.R_lidar_imu = simulator.rig().T_base_lidar.linear().transpose() * simulator.rig().T_base_imu.linear();
   l::LidarOdometry lo(opt);
   dfs_test::LidarSimSink sink(lo);
@@ -198,6 +199,23 @@ TEST(LidarSimConsistency, OutdoorParkCovarianceNotFittedToIt) {
   print("outdoor_park", c, d);
   EXPECT_GT(c.nees_stated, 0.4);
   EXPECT_LT(c.nees_stated, 2.5);
+}
+
+// The IMU velocity guess (LidarOdometryOptions::imu_velocity_guess, off by default) makes the
+// measurements more accurate; the covariance (calibrated without it, the constant-velocity
+// deskew term kept) must stay consistent, on the conservative side.
+TEST(LidarSimConsistency, ImuVelocityGuessStaysConsistent) {
+  for (const char* scenario : {"indoor_hall", "outdoor_park"}) {
+    l::DegeneracyOptions d;
+    int sweeps = 0;
+    const std::vector<Consistency> r = run(scenario, 15.0, {0.0}, &d, &sweeps, true);
+    ASSERT_GE(sweeps, 140);
+    const Consistency& c = r[0];
+    ASSERT_GE(c.n, sweeps - 10);
+    print((std::string(scenario) + " with the IMU velocity guess").c_str(), c, d);
+    EXPECT_GT(c.nees_stated, 0.3) << scenario;
+    EXPECT_LT(c.nees_stated, 2.5) << scenario;
+  }
 }
 
 }  // namespace

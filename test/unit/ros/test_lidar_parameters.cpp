@@ -74,7 +74,9 @@ TEST(LidarParameters, ReconfigureIsCleanedAndAcceptedByTheCore) {
   EXPECT_DOUBLE_EQ(lo.registration.degeneracy.variance_scale_rotation, d.registration.degeneracy.variance_scale_rotation);
   EXPECT_DOUBLE_EQ(lo.registration.degeneracy.floor_translation_sigma, d.registration.degeneracy.floor_translation_sigma);
   EXPECT_DOUBLE_EQ(lo.registration.degeneracy.floor_rotation_sigma, d.registration.degeneracy.floor_rotation_sigma);
+  EXPECT_DOUBLE_EQ(lo.registration.degeneracy.partial_variance_exponent, d.registration.degeneracy.partial_variance_exponent);
   EXPECT_DOUBLE_EQ(lo.deskew_accel_gain, d.deskew_accel_gain);
+  EXPECT_EQ(lo.imu_velocity_guess, d.imu_velocity_guess);
   EXPECT_EQ(lo.fine_start_with_guess, d.fine_start_with_guess);
   EXPECT_DOUBLE_EQ(lo.fine_start_min_inlier_fraction, d.fine_start_min_inlier_fraction);
 }

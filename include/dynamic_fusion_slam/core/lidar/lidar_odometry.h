@@ -53,6 +53,13 @@ struct LidarOdometryOptions {
   /// translation covariance when IMU samples are given and no prediction; 0: off.
   double deskew_accel_gain = 0.9;
   double accel_mean_time = 2.0;         ///< [s] time constant of the accelerometer's running mean
+  /// IMU-propagated translation guess (no prediction given, IMU samples given, a velocity
+  /// known): the constant-velocity translation plus the velocity change the accelerometer
+  /// measured, (dt_prev + dt) / 2 * dt * (a - running mean), a the mean specific force
+  /// around t_start (LiDAR frame; the running mean stands in for gravity and bias). The
+  /// rotation guess is the gyro's either way. Off by default: the translation then follows
+  /// the previous sweep (constant velocity).
+  bool imu_velocity_guess = false;
   bool want_registered_scan = false;    ///< build LidarResult::registered_scan (costs a voxel pass)
   double scan_voxel = 0.2;              ///< [m] voxel of the registered scan
   std::string validate() const;         ///< empty when valid, otherwise every problem
