@@ -14,3 +14,4 @@ float64 blur                 # variance of the Laplacian (low: blurred)
 float64 coverage             # share of image grid cells holding a feature [0, 1]
 bool frozen                  # input identical to the previous one
 int32 dropout_count          # inputs missed or dropped since the previous measurement
+float64 saturated_share      # share of saturated pixels [0, 1] (glare; -1: n/a)

@@ -120,6 +120,7 @@ core::SensorMeasurement fromMsg(const dynamic_fusion_slam::SensorMeasurement& ms
   o.coverage = q.coverage;
   o.frozen = q.frozen;
   o.dropout_count = q.dropout_count;
+  o.saturated_share = q.saturated_share;
   return m;
 }
 
@@ -154,6 +155,7 @@ dynamic_fusion_slam::SensorMeasurement toMsg(const core::SensorMeasurement& m,
   q.coverage = o.coverage;
   q.frozen = o.frozen;
   q.dropout_count = o.dropout_count;
+  q.saturated_share = o.saturated_share;
   return msg;
 }
 

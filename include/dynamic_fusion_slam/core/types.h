@@ -66,6 +66,7 @@ struct QualityFigures {
   double coverage = -1.0;               ///< share of image cells with a feature, [0,1]
   bool frozen = false;                  ///< input identical to the previous one
   int dropout_count = 0;                ///< inputs missed/dropped since the previous measurement
+  double saturated_share = -1.0;        ///< share of saturated pixels in [0,1] (glare; -1: n/a)
 };
 
 /**

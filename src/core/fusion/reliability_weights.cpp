@@ -49,6 +49,9 @@ std::string ReliabilityOptions::validate() const {
   bad("entropy_gain", entropy_gain, 0.0, 10.0);
   bad("failure_gain", failure_gain, 0.0, 50.0);
   bad("min_weight", min_weight, 0.0, 1.0);
+  if (!(glare_saturated_share > 0.0 && glare_saturated_share <= 1.0)) {
+    why << "glare_saturated_share=" << glare_saturated_share << " not in (0, 1]; ";
+  }
   if (std::isnan(max_weight) || max_weight < min_weight || max_weight < 1.0) {
     why << "max_weight=" << max_weight << " must be >= 1 and >= min_weight; ";
   }
@@ -60,7 +63,14 @@ double mahalanobisPart(double mahalanobis_sq, int dof) {
   return std::min(std::max(0.0, mahalanobis_sq / dof - 1.0), kMaxMahalanobisPart);
 }
 
-double qualityChangePart(const QualityFigures& q, double entropy_ref, double inlier_ref) {
+double glareCue(double saturated_share, double glare_saturated_share) {
+  if (!std::isfinite(saturated_share) || saturated_share < 0.0) return 0.0;
+  if (!std::isfinite(glare_saturated_share) || glare_saturated_share <= 0.0) return 0.0;
+  return std::min(1.0, std::max(0.0, (saturated_share - glare_saturated_share) / glare_saturated_share));
+}
+
+double qualityChangePart(const QualityFigures& q, double entropy_ref, double inlier_ref,
+                         double glare_saturated_share) {
   double part = 0.0;
   if (std::isfinite(q.entropy) && q.entropy >= 0.0 && std::isfinite(entropy_ref) && entropy_ref > 0.0) {
     part += std::min(1.0, std::max(0.0, (entropy_ref - q.entropy) / entropy_ref));
@@ -71,6 +81,7 @@ double qualityChangePart(const QualityFigures& q, double entropy_ref, double inl
   }
   if (std::isfinite(q.degeneracy)) part += std::min(1.0, std::max(0.0, q.degeneracy));
   if (q.frozen) part += 1.0;
+  part += glareCue(q.saturated_share, glare_saturated_share);
   return part;
 }
 
@@ -112,7 +123,8 @@ ScoreParts ReliabilityWeights::update(const std::string& sensor_id, const Reliab
   p.mahalanobis = mahalanobisPart(in.mahalanobis_sq, in.dof);
   const double entropy_ref = meanOf(h.entropy);
   const double inlier_ref = meanOf(h.inlier);
-  p.quality = in.invalid ? 0.0 : qualityChangePart(in.quality, entropy_ref, inlier_ref);
+  p.quality = in.invalid ? 0.0 : qualityChangePart(in.quality, entropy_ref, inlier_ref,
+                                                          options_.glare_saturated_share);
   p.failure = (in.invalid || in.gated || in.timeout || in.quality.dropout_count > 0) ? 1.0 : 0.0;
   p.extra = std::max(0.0, finiteOr(in.extra_penalty, 0.0));
   p.raw = finiteOr(options_.mahalanobis_gain, 0.0) * p.mahalanobis +

@@ -22,13 +22,11 @@ class Reader {
   }
   Reader& operator>>(double& v) {
     std::string t;
-    char* end = nullptr;
     if (!(is_ >> t)) {
       ok_ = false;
       return *this;
     }
-    v = std::strtod(t.c_str(), &end);
-    if (end == t.c_str() || *end != '\0') ok_ = false;
+    parse(t, &v);
     return *this;
   }
   Reader& operator>>(int& v) {
@@ -38,9 +36,20 @@ class Reader {
     v = ok_ ? static_cast<int>(d) : 0;
     return *this;
   }
+  /// Reads @p v when the line has another token (left unchanged at the end of the line).
+  Reader& optional(double& v) {
+    std::string t;
+    if (is_ >> t) parse(t, &v);
+    return *this;
+  }
   explicit operator bool() const { return ok_; }
 
  private:
+  void parse(const std::string& t, double* v) {
+    char* end = nullptr;
+    *v = std::strtod(t.c_str(), &end);
+    if (end == t.c_str() || *end != '\0') ok_ = false;
+  }
   std::istringstream is_;
   bool ok_ = true;
 };
@@ -90,8 +99,8 @@ void putMeasurement(std::ostream& os, const SensorMeasurement& m) {
   os << ' ' << f.degeneracy;
   putVec(os, f.degenerate_direction);
   os << ' ' << f.entropy << ' ' << f.illumination_mean << ' ' << f.illumination_change << ' '
-     << f.blur << ' ' << f.coverage << ' ' << (f.frozen ? 1 : 0) << ' ' << f.dropout_count
-     << '\n';
+     << f.blur << ' ' << f.coverage << ' ' << (f.frozen ? 1 : 0) << ' ' << f.dropout_count << ' '
+     << f.saturated_share << '\n';
 }
 
 bool getMeasurement(Reader& is, SensorMeasurement* m) {
@@ -113,6 +122,8 @@ bool getMeasurement(Reader& is, SensorMeasurement* m) {
   if (!(is >> f.entropy >> f.illumination_mean >> f.illumination_change >> f.blur >> f.coverage >>
         frozen >> f.dropout_count))
     return false;
+  // saturated_share came later: logs written before it end after dropout_count (it stays -1).
+  if (!is.optional(f.saturated_share)) return false;
   f.frozen = frozen != 0;
   return std::isfinite(m->t_start) && std::isfinite(m->t_end);
 }

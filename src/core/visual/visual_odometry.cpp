@@ -415,6 +415,7 @@ void VisualOdometry::fillQuality(VisualOdometryResult* res) const {
   q.coverage = featureCoverage(tracker_.points(), cv::Size(K_.width, K_.height),
                                options_.tracker.grid_rows, options_.tracker.grid_cols);
   q.frozen = iq.frozen;
+  q.saturated_share = iq.saturated_share;
 }
 
 cv::Mat VisualOdometry::drawTracks() const {

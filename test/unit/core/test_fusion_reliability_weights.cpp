@@ -1,5 +1,6 @@
 // Eq. 2: composite score, smoothing with the temporal prior, softmax weights.
 #include "dynamic_fusion_slam/core/fusion/reliability_weights.h"
+#include "dynamic_fusion_slam/core/visual/image_quality.h"
 
 #include <gtest/gtest.h>
 
@@ -47,6 +48,51 @@ TEST(FusionReliabilityWeights, QualityChangePart) {
   q.entropy = kNaN;
   q.degeneracy = kNaN;
   EXPECT_DOUBLE_EQ(qualityChangePart(q, 7.0, 0.9), 0.0);
+}
+
+TEST(FusionReliabilityWeights, GlareCueFromSaturatedShare) {
+  // The fusion's default threshold is the visual front-end's glare threshold.
+  EXPECT_DOUBLE_EQ(kDefaultGlareSaturatedShare, visual::kMaxSaturatedShare);
+  EXPECT_DOUBLE_EQ(ReliabilityOptions().glare_saturated_share, visual::kMaxSaturatedShare);
+  EXPECT_DOUBLE_EQ(glareCue(-1.0, 0.15), 0.0);   // n/a (LiDAR, old logs)
+  EXPECT_DOUBLE_EQ(glareCue(kNaN, 0.15), 0.0);
+  EXPECT_DOUBLE_EQ(glareCue(0.03, 0.15), 0.0);   // a clean indoor frame (lamps)
+  EXPECT_DOUBLE_EQ(glareCue(0.15, 0.15), 0.0);   // at the threshold
+  EXPECT_NEAR(glareCue(0.21, 0.15), 0.4, 1e-12);  // the weakest 0.8 glare
+  EXPECT_DOUBLE_EQ(glareCue(0.30, 0.15), 1.0);
+  EXPECT_DOUBLE_EQ(glareCue(0.90, 0.15), 1.0);   // clamped
+  EXPECT_DOUBLE_EQ(glareCue(0.5, 0.0), 0.0);     // no threshold: no cue
+  QualityFigures q;
+  q.saturated_share = 0.27;
+  q.degeneracy = 0.1;
+  EXPECT_NEAR(qualityChangePart(q, -1.0, -1.0), 0.1 + 0.8, 1e-12);
+  EXPECT_NEAR(qualityChangePart(q, -1.0, -1.0, 0.25), 0.1 + 0.08, 1e-12);
+
+  // Through the weights: a camera in glare loses weight against a clean LiDAR at the same
+  // (consistent) innovations; the option moves the threshold and is validated.
+  ReliabilityWeights rw;
+  ReliabilityInput cam = innovation(6.0);
+  cam.quality.saturated_share = 0.30;
+  ReliabilityInput lidar = innovation(6.0);
+  ScoreParts p;
+  for (int k = 0; k < 5; ++k) {
+    p = rw.update("cam", cam);
+    rw.update("lidar", lidar);
+  }
+  EXPECT_DOUBLE_EQ(p.quality, 1.0);
+  EXPECT_DOUBLE_EQ(p.failure, 0.0);
+  // S_cam = 1, S_lidar = 0: w = 2 e^-1 / (1 + e^-1) = 0.54 and 2 / (1 + e^-1) = 1.46.
+  EXPECT_NEAR(rw.weight("cam"), 2.0 * std::exp(-1.0) / (1.0 + std::exp(-1.0)), 1e-12);
+  EXPECT_NEAR(rw.weight("lidar"), 2.0 / (1.0 + std::exp(-1.0)), 1e-12);
+  ReliabilityOptions o;
+  o.glare_saturated_share = 0.5;
+  ReliabilityWeights tolerant(o);
+  EXPECT_DOUBLE_EQ(tolerant.update("cam", cam).quality, 0.0);
+  EXPECT_EQ(o.validate(), "");
+  o.glare_saturated_share = 0.0;
+  EXPECT_NE(o.validate(), "");
+  o.glare_saturated_share = kNaN;
+  EXPECT_NE(o.validate(), "");
 }
 
 TEST(FusionReliabilityWeights, SoftmaxRescaledToSensorCount) {

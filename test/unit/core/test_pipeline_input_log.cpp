@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 using namespace dynamic_fusion_slam::core;
@@ -44,6 +45,7 @@ InputLog sampleLog() {
   m.measurement.quality.degenerate_direction = Vec3(1, 0, 0);
   m.measurement.quality.frozen = true;
   m.measurement.quality.dropout_count = 3;
+  m.measurement.quality.saturated_share = 0.21;
   log.inputs.push_back(m);
   StampedPose p;
   p.t = 100.0;
@@ -87,10 +89,47 @@ TEST(InputLog, RoundTripIsExact) {
   EXPECT_EQ(b.quality.degenerate_direction, Vec3(1, 0, 0));
   EXPECT_TRUE(b.quality.frozen);
   EXPECT_EQ(b.quality.dropout_count, 3);
+  EXPECT_EQ(b.quality.saturated_share, 0.21);
   ASSERT_EQ(out.ground_truth.size(), 1u);
   ASSERT_EQ(out.ground_truth_states.size(), 1u);
   EXPECT_EQ(out.ground_truth_states[0].velocity, Vec3(1, 2, 3));
   EXPECT_EQ(out.ground_truth_states[0].accel_bias, in.ground_truth_states[0].accel_bias);
+}
+
+TEST(InputLog, ReadsLogsWrittenBeforeSaturatedShare) {
+  // Write the current format, then cut the last field (saturated_share) off the M record:
+  // that is the line an older build wrote.
+  const std::string path = tempPath("old_format");
+  std::string err;
+  ASSERT_TRUE(saveInputLog(path, sampleLog(), &err)) << err;
+  std::vector<std::string> lines;
+  {
+    std::ifstream is(path);
+    for (std::string line; std::getline(is, line);) lines.push_back(line);
+  }
+  bool cut = false;
+  for (std::string& line : lines) {
+    if (line.rfind("M ", 0) != 0) continue;
+    line = line.substr(0, line.find_last_of(' '));
+    cut = true;
+  }
+  ASSERT_TRUE(cut);
+  {
+    std::ofstream os(path);
+    for (const std::string& line : lines) os << line << '\n';
+  }
+  InputLog out;
+  ASSERT_TRUE(loadInputLog(path, &out, &err)) << err;
+  ASSERT_EQ(out.inputs.size(), 2u);
+  EXPECT_EQ(out.inputs[1].measurement.quality.dropout_count, 3);
+  EXPECT_EQ(out.inputs[1].measurement.quality.saturated_share, -1.0);  // n/a
+  // A malformed trailing field is still refused.
+  {
+    std::ofstream os(path);
+    for (const std::string& line : lines) os << line << (line.rfind("M ", 0) == 0 ? " x" : "") << '\n';
+  }
+  EXPECT_FALSE(loadInputLog(path, &out, &err));
+  std::remove(path.c_str());
 }
 
 TEST(InputLog, RefusesBrokenFiles) {

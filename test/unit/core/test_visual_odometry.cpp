@@ -178,10 +178,14 @@ TEST_F(VisualOdometryTest, ImageFaultsMoveTheirFiguresAndRecover) {
     ++i;
     EXPECT_TRUE(g.image_quality.glare());
     EXPECT_GT(g.image_quality.saturated_share, v::kMaxSaturatedShare);
+    // The fusion sees the share in the measurement (the reliability weights' glare cue).
+    EXPECT_DOUBLE_EQ(g.measurement.quality.saturated_share, g.image_quality.saturated_share);
     EXPECT_LT(g.measurement.quality.entropy, v::kMinEntropyBits);
   }
   r = good();
   EXPECT_TRUE(r.measurement.valid) << r.reason;
+  EXPECT_GE(r.measurement.quality.saturated_share, 0.0);
+  EXPECT_LT(r.measurement.quality.saturated_share, v::kMaxSaturatedShare);
   EXPECT_GT(r.measurement.quality.entropy, v::kMinEntropyBits);
   EXPECT_FALSE(r.image_quality.glare());
 

@@ -129,7 +129,7 @@ TEST(VisualSimFaults, EachFaultMovesItsFigurePastTheThresholdAndBack) {
   EXPECT_LT(entry[0].q.illumination_change, -v::kMaxIlluminationChange);
 
   check(frames, "glare", 2.4, 3.0, [](const Frame& f) {
-    return f.iq.saturated_share > v::kMaxSaturatedShare && f.iq.glare();
+    return f.q.saturated_share > v::kMaxSaturatedShare && f.iq.glare();
   });
 
   check(frames, "blur", 3.8, 4.4, [](const Frame& f) {

@@ -61,6 +61,7 @@ TEST(Conversions, MeasurementRoundTrip) {
   m.quality.coverage = 0.7;
   m.quality.frozen = true;
   m.quality.dropout_count = 2;
+  m.quality.saturated_share = 0.27;
   const auto msg = conversions::toMsg(m, "base_link");
   EXPECT_EQ(msg.header.frame_id, "base_link");
   EXPECT_EQ(msg.kind, dynamic_fusion_slam::SensorMeasurement::KIND_LIDAR);
@@ -78,6 +79,11 @@ TEST(Conversions, MeasurementRoundTrip) {
   EXPECT_DOUBLE_EQ(b.quality.blur, 250);
   EXPECT_TRUE(b.quality.frozen);
   EXPECT_EQ(b.quality.dropout_count, 2);
+  EXPECT_DOUBLE_EQ(msg.quality.saturated_share, 0.27);
+  EXPECT_DOUBLE_EQ(b.quality.saturated_share, 0.27);
+  EXPECT_DOUBLE_EQ(conversions::fromMsg(conversions::toMsg(core::SensorMeasurement(), "b"))
+                       .quality.saturated_share,
+                   -1.0);  // n/a survives the trip
 }
 
 TEST(Conversions, UnknownKindIsInvalid) {

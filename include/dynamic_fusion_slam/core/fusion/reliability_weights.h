@@ -15,9 +15,13 @@
  *   expectation, M = min(max(0, d^2 / dof - 1), kMaxMahalanobisPart): a consistent sensor
  *   scores ~0 (mean 2 f_6(6) = 0.224 for dof = 6), a sensor whose innovations are 3 sigma per component
  *   scores 8. No innovation this step (NaN, negative, dof < 1): M = 0.
- * - **Quality-change part Q** in [0, 4], from QualityFigures, each cue in [0, 1], summed:
+ * - **Quality-change part Q** in [0, 5], from QualityFigures, each cue in [0, 1], summed:
  *   entropy drop max(0, (H_ref - H) / H_ref); inlier-ratio drop max(0, r_ref - r);
- *   degeneracy (absolute, clamped to [0, 1]); frozen flag (1 when the input repeats).
+ *   degeneracy (absolute, clamped to [0, 1]); frozen flag (1 when the input repeats);
+ *   glare (absolute, from the saturated-pixel share s with the threshold
+ *   s_max = ReliabilityOptions::glare_saturated_share): min(1, max(0, (s - s_max) / s_max)),
+ *   i.e. 0 up to the threshold and 1 from twice it (the simulator's glare of strength 0.8
+ *   saturates 21-30 %: cue 0.4-1).
  *   H_ref and r_ref are the means of the sensor's own figures over its previous K steps (the
  *   reference follows the sensor, so Q flags *changes*; a lasting degradation is caught by M
  *   and the failure flags). A cue whose figure is not available (negative / NaN) or has no
@@ -62,6 +66,10 @@ namespace core {
 /// Cap of the Mahalanobis part, so one wild innovation cannot dominate K steps of smoothing.
 constexpr double kMaxMahalanobisPart = 25.0;
 
+/// Default glare threshold of the Q cue: the same value as visual::kMaxSaturatedShare (a test
+/// keeps them equal; the fusion core does not include the OpenCV-based visual headers).
+constexpr double kDefaultGlareSaturatedShare = 0.15;
+
 /// Options of ReliabilityWeights (the weights tab of cfg/Fusion.cfg).
 struct ReliabilityOptions {
   bool enabled = true;
@@ -73,6 +81,9 @@ struct ReliabilityOptions {
   double failure_gain = 5.0;
   double min_weight = 0.01;
   double max_weight = std::numeric_limits<double>::infinity();  ///< cap (not in the cfg)
+  /// Saturated-pixel share from which the glare cue of Q rises (not in the cfg); the visual
+  /// front-end's glare threshold visual::kMaxSaturatedShare. (0, 1].
+  double glare_saturated_share = kDefaultGlareSaturatedShare;
 
   static ReliabilityOptions from(const AdaptiveFusionOptions& o);
   std::string validate() const;  ///< empty when valid
@@ -102,8 +113,13 @@ struct ScoreParts {
 /// M from d^2 and dof (see the file comment).
 double mahalanobisPart(double mahalanobis_sq, int dof);
 
-/// Q from the current figures and the references (H_ref, r_ref; negative: no reference).
-double qualityChangePart(const QualityFigures& q, double entropy_ref, double inlier_ref);
+/// Q from the current figures and the references (H_ref, r_ref; negative: no reference) and
+/// the glare threshold (see the file comment; <= 0 or NaN: no glare cue).
+double qualityChangePart(const QualityFigures& q, double entropy_ref, double inlier_ref,
+                         double glare_saturated_share = kDefaultGlareSaturatedShare);
+
+/// The glare cue of Q in [0, 1] (0 when the share is not available).
+double glareCue(double saturated_share, double glare_saturated_share);
 
 /// Largest score used by softmaxWeights (NaN / +inf scores are replaced by it, -inf by 0).
 constexpr double kMaxScore = 1e6;

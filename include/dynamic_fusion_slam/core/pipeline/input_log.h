@@ -8,7 +8,8 @@
  * Format: one record per line, numbers at full double precision, fields separated by spaces;
  * the first line is "dfs_input_log 1". Records: "I" IMU sample, "M" measurement (sensor id,
  * kind, stamps, flags, pose as p + q(xyzw), the 36 covariance entries row-major, then every
- * QualityFigures field), "T" ground-truth pose, "S" ground-truth navigation state.
+ * QualityFigures field in declaration order; logs from before saturated_share was added end one
+ * field earlier and read back with it at -1), "T" ground-truth pose, "S" ground-truth navigation state.
  */
 #pragma once
 
