@@ -93,6 +93,8 @@ void applyVisualConfig(const dynamic_fusion_slam::VisualConfig& c,
   o.motion.max_condition = c.max_condition;
   o.max_speed_mps = c.max_speed_mps;
   o.max_rotation_rate = c.max_rotation_rate;
+  o.covariance_scale_translation = c.covariance_scale_translation;
+  o.covariance_scale_rotation = c.covariance_scale_rotation;
   o.keyframe.min_parallax_px = c.min_parallax_px;
   o.keyframe.min_tracked_share = c.min_tracked_share;
   o.keyframe.min_landmarks = c.min_landmarks;

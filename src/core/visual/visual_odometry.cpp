@@ -38,6 +38,10 @@ std::string VisualOdometryOptions::validate() const {
   if (!(max_rotation_rate > 0.0)) os << "max_rotation_rate must be > 0; ";
   if (max_dropped_frames < 0) os << "max_dropped_frames must be >= 0; ";
   if (!(max_stereo_offset_s >= 0.0)) os << "max_stereo_offset_s must be >= 0; ";
+  if (!(covariance_scale_translation > 0.0) || !std::isfinite(covariance_scale_translation))
+    os << "covariance_scale_translation must be > 0 and finite; ";
+  if (!(covariance_scale_rotation > 0.0) || !std::isfinite(covariance_scale_rotation))
+    os << "covariance_scale_rotation must be > 0 and finite; ";
   os << prefixed("tracker: ", tracker.validate()) << prefixed("stereo: ", stereo.validate())
      << prefixed("motion: ", motion.validate()) << prefixed("keyframe: ", keyframe.validate())
      << prefixed("quality: ", quality.validate());
@@ -284,7 +288,11 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
       } else {
         res.measurement.valid = true;
         res.measurement.pose = T_body_rect_ * T_prev_cur * T_body_rect_.inverse();
-        res.measurement.covariance = transformCovariance(est.covariance, T_body_rect_);
+        Vec6 d;
+        d.head<3>().setConstant(std::sqrt(options_.covariance_scale_translation));
+        d.tail<3>().setConstant(std::sqrt(options_.covariance_scale_rotation));
+        res.measurement.covariance =
+            d.asDiagonal() * transformCovariance(est.covariance, T_body_rect_) * d.asDiagonal();
         T_kf_prev_ = est.T_ref_cur;
       }
     } else {
@@ -310,14 +318,18 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
         at_kf.push_back(it->second.px_kf);
         now.push_back(tr.pt);
       }
-      need_keyframe =
-          selector_.decide(at_kf, now, keyframe_landmarks_, t - keyframe_t_).new_keyframe;
+      const KeyframeDecision kd = selector_.decide(at_kf, now, keyframe_landmarks_, t - keyframe_t_);
+      need_keyframe = kd.new_keyframe;
+      res.keyframe_reason = kd.reason;
     }
   } else {
     res.reason = has_frame_ ? "no usable keyframe (too few triangulated features)"
                             : "first frame (keyframe initialised)";
   }
 
+  if (need_keyframe && res.keyframe_reason.empty()) {
+    res.keyframe_reason = !has_keyframe_ ? "no keyframe" : (options_.frame_to_frame ? "frame to frame" : "motion failed");
+  }
   if (need_keyframe) makeKeyframe(t, rect, second, &res);
   const bool first = !has_frame_;
   has_frame_ = true;

@@ -45,6 +45,8 @@ TEST(VisualParameters, ConfigDefaultsEqualTheCoreDefaults) {
   EXPECT_EQ(o.keyframe.min_landmarks, core_defaults.keyframe.min_landmarks);
   EXPECT_EQ(o.frame_to_frame, core_defaults.frame_to_frame);
   EXPECT_DOUBLE_EQ(o.max_stereo_offset_s, core_defaults.max_stereo_offset_s);
+  EXPECT_DOUBLE_EQ(o.covariance_scale_translation, core_defaults.covariance_scale_translation);
+  EXPECT_DOUBLE_EQ(o.covariance_scale_rotation, core_defaults.covariance_scale_rotation);
 }
 
 TEST(VisualParameters, CleaningMakesSizesOddAndPairsOrdered) {

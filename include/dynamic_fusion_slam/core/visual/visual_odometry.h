@@ -56,6 +56,15 @@ struct VisualOdometryOptions {
   /// front-end re-initialises on the current frame.
   int max_dropped_frames = 10;
   double max_stereo_offset_s = 0.003;  ///< max |t_left - t_right| of a stereo pair [s]
+  /// Calibration of the measurement covariance: C = D C_motion D with
+  /// D = diag(sqrt(k_t) I3, sqrt(k_r) I3), C_motion the motion estimate's covariance mapped into
+  /// the body frame (the Hessian with the residual variance factor and the landmarks'
+  /// triangulation covariance). Measured on the simulator (test_visual_sim_consistency.cpp,
+  /// 10 s stereo, 640x480): C_motion alone gives NEES/dof 2.4 on indoor_hall and corridor,
+  /// the translation axes 2.1-7.1 (worst: lateral), the rotation axes 0.4-2.3; with
+  /// k_t = 4, k_r = 1.5 the stated NEES/dof is near 1 on both.
+  double covariance_scale_translation = 4.0;
+  double covariance_scale_rotation = 1.5;
   /// Empty when usable, else every problem found (also those of the nested options).
   std::string validate() const;
 };
@@ -76,6 +85,7 @@ struct VisualOdometryResult {
   std::string reason;             ///< why invalid; empty when valid
   bool accepted = false;          ///< the frame passed the input checks and updated the state
   bool keyframe = false;          ///< this frame became the keyframe
+  std::string keyframe_reason;    ///< why a keyframe was taken (selector criteria, or the motion failed)
   ImageQuality image_quality;     ///< figures of the (left) image
   MotionEstimate motion;          ///< the raw estimate against the keyframe (camera frame)
   int landmark_count = 0;         ///< triangulated features of the current keyframe
