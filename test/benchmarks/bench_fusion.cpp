@@ -10,14 +10,16 @@
 //
 //   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b,...] [--trace]
 //                [--cache DIR] [--set NAME=VALUE ...]
-//                [--trace-fine FROM TO]
+//                [--trace-fine FROM TO] [--tum DIR]
 // (--trace: once per second the error, the mode and every sensor's weight and state;
 //  --trace-fine: the same, every 0.1 s between FROM and TO [s];
 //  --cache: keep each scenario's recorded inputs in DIR/<name>_<duration>s.log and reuse them,
 //  for repeated experiments on the estimator alone; delete the file after front-end changes;
-//  --set: an estimator parameter, e.g. chain_span=10 or enable_complexity=0, see applySetting)
+//  --set: an estimator parameter, e.g. chain_span=10 or enable_complexity=0, see applySetting;
+//  --tum: write DIR/<scenario>_<config>.tum and DIR/<scenario>_gt.tum for offline analysis)
 // Prints one table per scenario and a summary with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
+#include "dynamic_fusion_slam/core/eval/tum_io.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
 #include "dynamic_fusion_slam/core/fusion/graph_factors.h"
 #include "dynamic_fusion_slam/core/fusion/input_checks.h"
@@ -182,7 +184,7 @@ void printTrace(const ReplayResult& r, const Trajectory& gt, double fine_from, d
 
 Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const NavState& init,
               const Trajectory& gt, const std::vector<eval::FaultWindow>& faults, bool trace,
-              double fine_from, double fine_to) {
+              double fine_from, double fine_to, const std::string& tum_path) {
   Row row;
   row.name = cfg.name;
   auto est = makeEstimator(cfg.options);
@@ -194,6 +196,10 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
   const ReplayResult r = replayInputs(inputs, *est, &init, 0.05);
   row.replay_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (trace) printTrace(r, gt, fine_from, fine_to);
+  std::string tum_error;
+  if (!tum_path.empty() && !eval::writeTumFile(tum_path, r.trajectory, &tum_error)) {
+    std::printf("  (no %s: %s)\n", tum_path.c_str(), tum_error.c_str());
+  }
   eval::EvaluationOptions eo;
   eo.association.max_dt = 0.02;
   eo.gap_threshold = 0.5;
@@ -286,7 +292,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenarios;
   std::vector<std::string> only;
   bool trace = false;
-  std::string cache;
+  std::string cache, tum_dir;
   std::vector<std::string> sets;
   double fine_from = 0.0, fine_to = 0.0;
   for (int i = 1; i < argc; ++i) {
@@ -304,6 +310,8 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--cache" && i + 1 < argc) {
       cache = argv[++i];
+    } else if (a == "--tum" && i + 1 < argc) {
+      tum_dir = argv[++i];
     } else if (a == "--trace") {
       trace = true;
     } else if (a == "--trace-fine" && i + 2 < argc) {
@@ -315,7 +323,7 @@ int main(int argc, char** argv) {
       std::string item;
       while (std::getline(ss, item, ',')) only.push_back(item);
     } else {
-      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b] [--trace] [--trace-fine FROM TO] [--cache DIR] [--set NAME=VALUE ...]\n");
+      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b] [--trace] [--trace-fine FROM TO] [--cache DIR] [--set NAME=VALUE ...] [--tum DIR]\n");
       return 2;
     }
   }
@@ -372,9 +380,15 @@ int main(int argc, char** argv) {
     std::printf("\n%-12s %9s %9s %11s %9s %9s %9s %9s %8s\n", "config", "ATE[m]", "tracking",
                 "recovered", "mean_rec", "worst", "med_ms", "p99_ms", "replay_s");
     const NavState init = log.ground_truth_states.front();
+    std::string tum_error;
+    if (!tum_dir.empty() &&
+        !eval::writeTumFile(tum_dir + "/" + so.name + "_gt.tum", log.ground_truth, &tum_error)) {
+      std::printf("  (no ground-truth file: %s)\n", tum_error.c_str());
+    }
     for (const Config& c : makeConfigs(so, sets, only)) {
       if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
-      const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to);
+      const std::string tum = tum_dir.empty() ? "" : tum_dir + "/" + so.name + "_" + c.name + ".tum";
+      const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum);
       all[so.name].push_back(r);
       if (!r.error.empty()) {
         std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
