@@ -13,6 +13,7 @@
  */
 #include "dynamic_fusion_slam/core/lidar/body_frame.h"
 #include "dynamic_fusion_slam/ros/conversions.h"
+#include "dynamic_fusion_slam/ros/drop_reporter.h"
 #include "dynamic_fusion_slam/ros/lidar_conversions.h"
 #include "dynamic_fusion_slam/ros/lidar_parameters.h"
 
@@ -100,8 +101,7 @@ class LidarFrontendNodelet : public nodelet::Nodelet {
   ros::Time last_stamp_;
   core::lidar::LidarResult last_;
   conversions::CloudFields last_fields_;
-  std::map<std::string, long> drop_counts_;
-  std::map<std::string, std::string> drop_reasons_;
+  DropReporter drops_;
 };
 
 void LidarFrontendNodelet::onInit() {
@@ -170,8 +170,7 @@ void LidarFrontendNodelet::reconfigureCb(dynamic_fusion_slam::LidarConfig& confi
 }
 
 void LidarFrontendNodelet::drop(const std::string& key, const std::string& why) {
-  ++drop_counts_[key];
-  drop_reasons_[key] = why;
+  drops_.add(key, why);
   NODELET_WARN_THROTTLE(options_.warn_throttle, "lidar: sweep dropped (%s): %s", key.c_str(),
                         why.c_str());
 }
@@ -355,11 +354,7 @@ void LidarFrontendNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   stat.addf("deskew_ms", "%.2f", last_.timing.deskew_ms);
   stat.addf("features_ms", "%.2f", last_.timing.features_ms);
   stat.addf("registration_ms", "%.2f", last_.timing.registration_ms);
-  for (const auto& d : drop_counts_) {
-    if (d.second <= 0) continue;
-    stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "sweeps dropped");
-    stat.add("drop_" + d.first, std::to_string(d.second) + " dropped, last: " + drop_reasons_[d.first]);
-  }
+  drops_.report(stat, "sweeps dropped");
 }
 
 }  // namespace dynamic_fusion_slam

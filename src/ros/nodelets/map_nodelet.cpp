@@ -18,6 +18,7 @@
  */
 #include "dynamic_fusion_slam/core/mapping/mapper.h"
 #include "dynamic_fusion_slam/ros/conversions.h"
+#include "dynamic_fusion_slam/ros/drop_reporter.h"
 #include "dynamic_fusion_slam/ros/lidar_conversions.h"
 #include "dynamic_fusion_slam/ros/map_conversions.h"
 #include "dynamic_fusion_slam/ros/map_parameters.h"
@@ -103,8 +104,7 @@ class MapNodelet : public nodelet::Nodelet {
   long received_ = 0, accepted_ = 0, inserted_ = 0, deskewed_ = 0, saves_ = 0;
   double insert_ms_last_ = 0.0, insert_ms_sum_ = 0.0, insert_ms_max_ = 0.0;
   std::string last_save_;
-  std::map<std::string, long> drop_counts_;
-  std::map<std::string, std::string> drop_reasons_;
+  DropReporter drops_;
 };
 
 MapNodelet::~MapNodelet() {
@@ -157,8 +157,7 @@ void MapNodelet::onInit() {
 }
 
 void MapNodelet::drop(const std::string& key, const std::string& why) {
-  ++drop_counts_[key];
-  drop_reasons_[key] = why;
+  drops_.add(key, why);
   NODELET_WARN_THROTTLE(options_.warn_throttle, "map: sweep dropped (%s): %s", key.c_str(), why.c_str());
 }
 
@@ -388,11 +387,7 @@ void MapNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.addf("insert_ms_max", "%.1f", insert_ms_max_);
   stat.addf("saves", "%ld", saves_);
   if (!last_save_.empty()) stat.add("last_save", last_save_);
-  for (const auto& d : drop_counts_) {
-    if (d.second <= 0) continue;
-    stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "sweeps dropped");
-    stat.add("drop_" + d.first, std::to_string(d.second) + " dropped, last: " + drop_reasons_[d.first]);
-  }
+  drops_.report(stat, "sweeps dropped");
 }
 
 }  // namespace dynamic_fusion_slam

@@ -15,6 +15,7 @@
  * `drop_<reason>`, state kept.
  */
 #include "dynamic_fusion_slam/ros/conversions.h"
+#include "dynamic_fusion_slam/ros/drop_reporter.h"
 #include "dynamic_fusion_slam/ros/visual_conversions.h"
 #include "dynamic_fusion_slam/ros/visual_parameters.h"
 
@@ -117,8 +118,7 @@ class VisualFrontendNodelet : public nodelet::Nodelet {
   long frames_ = 0, published_ = 0, valid_ = 0;
   ros::Time last_stamp_;
   core::visual::VisualOdometryResult last_;
-  std::map<std::string, long> drop_counts_;
-  std::map<std::string, std::string> drop_reasons_;
+  DropReporter drops_;
 };
 
 void VisualFrontendNodelet::onInit() {
@@ -207,8 +207,7 @@ void VisualFrontendNodelet::reconfigureCb(dynamic_fusion_slam::VisualConfig& con
 }
 
 void VisualFrontendNodelet::drop(const std::string& key, const std::string& why) {
-  ++drop_counts_[key];
-  drop_reasons_[key] = why;
+  drops_.add(key, why);
   NODELET_WARN_THROTTLE(options_.warn_throttle, "visual: frame dropped (%s): %s", key.c_str(),
                         why.c_str());
 }
@@ -384,11 +383,7 @@ void VisualFrontendNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper
   stat.addf("landmarks", "%d", last_.landmark_count);
   stat.addf("median_depth_m", "%.2f", last_.median_depth_m);
   stat.addf("frame_ms", "%.2f", last_.timing.total_ms);
-  for (const auto& d : drop_counts_) {
-    if (d.second <= 0) continue;
-    stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "frames dropped");
-    stat.add("drop_" + d.first, std::to_string(d.second) + " dropped, last: " + drop_reasons_[d.first]);
-  }
+  drops_.report(stat, "frames dropped");
 }
 
 }  // namespace dynamic_fusion_slam

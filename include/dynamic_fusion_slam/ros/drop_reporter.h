@@ -1,0 +1,36 @@
+/**
+ * @file drop_reporter.h
+ * @brief The drop bookkeeping the nodelets share: a count and the last reason per diagnostics
+ * key, reported as `drop_<key>` = "<n> dropped, last: <reason>" with a WARN summary.
+ *
+ * The throttled warning stays in the nodelet (NODELET_WARN_THROTTLE names the nodelet).
+ * Not thread-safe: the caller holds the lock that guards its diagnostics.
+ */
+#pragma once
+
+#include <diagnostic_updater/DiagnosticStatusWrapper.h>
+
+#include <map>
+#include <string>
+
+namespace dynamic_fusion_slam {
+
+class DropReporter {
+ public:
+  /// One more input dropped under @p key (e.g. "empty"), for the reason @p why.
+  void add(const std::string& key, const std::string& why);
+  /// How many were dropped under @p key (0 when none).
+  long count(const std::string& key) const;
+  /// Every key in key order as `drop_<key>`; the summary merged to WARN with @p summary
+  /// (e.g. "sweeps dropped") when anything was dropped.
+  void report(diagnostic_updater::DiagnosticStatusWrapper& stat, const std::string& summary) const;
+
+ private:
+  struct Entry {
+    long count = 0;
+    std::string last_reason;
+  };
+  std::map<std::string, Entry> entries_;
+};
+
+}  // namespace dynamic_fusion_slam
