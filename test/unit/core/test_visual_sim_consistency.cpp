@@ -9,6 +9,18 @@
 // indoor_hall calibrates VisualOdometryOptions::covariance_scale_translation / _rotation; corridor
 // (another world: long walls with posters) checks it on data it was not fitted to. Also printed:
 // the keyframe count and reasons, landmarks per keyframe, and the composed steps' drift.
+//
+// Corridor drift (measured with this stream, 20 s, composed steps against the truth):
+// indoor_hall 0.59 % / 0.35 deg over 19 m with 41 keyframes; corridor 0.51 % / 1.55 deg over
+// 20 m with 233 keyframes (221 for "few landmarks": its keyframes hold ~46 landmarks against
+// min_landmarks 40). The rotation drift is mostly roll and pitch (-0.9, +1.2 deg), a per-step
+// mean error of -0.0024 / +0.0025 deg (indoor_hall: -0.0005 / -0.0001), i.e. a bias, not a
+// random walk. Neither fewer keyframes (min_landmarks 20: 99 keyframes, 1.83 deg) nor more
+// features (max_per_cell 8: 1.41 deg; fast_threshold 6: 1.57 deg) nor looser stereo matches
+// (min_block_score 0.5: 1.72 deg) remove it, but the stereo block size moves it (7 px: 3.0 deg
+// with the roll sign flipped, 15 px: 2.1 deg, 11 px best): the bias comes from the landmark
+// depths, likely the fronto-parallel correlation window on the near, strongly slanted walls
+// and floor. Not fixed yet.
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
