@@ -1,7 +1,10 @@
 // Simulator speed: ms per LiDAR sweep and per stereo frame (median, p99), and optionally the
-// wall time of a whole scenario run into a sink that drops everything.
+// wall and CPU time of a whole scenario run into a sink that drops everything (the CPU time,
+// all threads, is the figure that stays comparable on a loaded machine).
 //   bench_simulator [scenario.yaml] [--frames N] [--full]
 #include "dynamic_fusion_slam/core/sim/simulator.h"
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +19,14 @@ namespace {
 
 double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// CPU time of the process so far (user + system, all threads) [s].
+double cpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 void report(const char* what, std::vector<double> ms) {
@@ -62,11 +73,13 @@ int main(int argc, char** argv) {
   if (full) {
     SimSink drop;
     auto a = std::chrono::steady_clock::now();
+    const double cpu0 = cpuSeconds();
     Simulator run_sim(s);
     const SimStats st = run_sim.run(drop);
-    std::printf("full run: %.1f s simulated in %.1f s wall (lidar %.1f s, camera %.1f s); %zu imu, %zu lidar, %zu "
-                "stereo, %zu rgbd, %zu wheel\n",
-                s.duration, msSince(a) / 1000.0, st.lidar_seconds, st.camera_seconds, st.imu, st.lidar, st.stereo,
+    const double wall = msSince(a) / 1000.0, cpu = cpuSeconds() - cpu0;
+    std::printf("full run: %.1f s simulated in %.1f s wall, %.1f s CPU (%.2f cores busy; lidar %.1f s, camera "
+                "%.1f s wall); %zu imu, %zu lidar, %zu stereo, %zu rgbd, %zu wheel\n",
+                s.duration, wall, cpu, cpu / wall, st.lidar_seconds, st.camera_seconds, st.imu, st.lidar, st.stereo,
                 st.rgbd, st.wheel);
   }
   return 0;
