@@ -3,6 +3,7 @@
 #include "camera_shading.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <thread>
@@ -259,19 +260,24 @@ void CameraRenderer::render(const World& world, const Pose3& T_world_camera, dou
   ctx.sky = static_cast<float>(lighting.sky);
   ctx.grey_scale = static_cast<float>(exposure * 255.0);
 
+  // Tile rows are handed out one at a time to whichever thread is free (a thread that is
+  // descheduled or has the expensive rows does not hold the others up). Each row writes its
+  // own pixels only and its noise is indexed by pixel, so the image does not depend on
+  // which thread renders which row.
   const int tile_rows = (H + kTile - 1) / kTile;
-  auto work = [&](int first) {
+  std::atomic<int> next_row{0};
+  auto work = [&]() {
     std::vector<int> scratch;
     std::vector<Candidate> order;
     std::vector<PixelHit> hits(static_cast<std::size_t>(kTile) * kTile);
-    for (int r = first; r < tile_rows; r += threads_) renderTileRow(ctx, r, scratch, order, hits);
+    for (int r = next_row++; r < tile_rows; r = next_row++) renderTileRow(ctx, r, scratch, order, hits);
   };
   if (threads_ == 1) {
-    work(0);
+    work();
   } else {
     std::vector<std::thread> pool;
-    for (int k = 1; k < threads_; ++k) pool.emplace_back(work, k);
-    work(0);
+    for (int k = 1; k < threads_; ++k) pool.emplace_back(work);
+    work();
     for (std::thread& th : pool) th.join();
   }
 }
