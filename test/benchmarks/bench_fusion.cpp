@@ -71,7 +71,8 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
   const std::map<std::string, int*> ints = {{"window_size", &a.window_size},
                                             {"max_iterations", &a.max_iterations},
                                             {"window_k", &a.window_k},
-                                            {"covariance_every", &o->covariance_every}};
+                                            {"covariance_every", &o->covariance_every},
+                                            {"chain_degenerate_min_run", &o->chain.degenerate_min_run}};
   const std::map<std::string, bool*> flags = {
       {"enable_adaptive_weights", &a.enable_adaptive_weights},
       {"enable_innovation_gate", &a.enable_innovation_gate}, {"adapt_gamma", &a.adapt_gamma},
@@ -79,7 +80,7 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"enable_mutual_information", &a.enable_mutual_information},
       {"enable_complexity", &a.enable_complexity}, {"enable_health", &a.enable_health},
       {"enable_fault_tolerance", &a.enable_fault_tolerance},
-      {"adapt_imu_noise", &o->adapt_imu_noise}};
+      {"adapt_imu_noise", &o->adapt_imu_noise}, {"chain_degenerate", &o->chain.chain_degenerate}};
   if (auto it = reals.find(name); it != reals.end()) {
     *it->second = v;
   } else if (auto it = ints.find(name); it != ints.end()) {

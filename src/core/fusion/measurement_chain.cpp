@@ -21,6 +21,10 @@ std::string ChainOptions::validate() const {
   if (!(max_step > 0.0)) why << "max_step must be > 0; ";
   if (!(max_degeneracy >= 0.0 && max_degeneracy <= 1.0)) why << "max_degeneracy must be in [0, 1]; ";
   if (!(consistency_gate > 0.0)) why << "consistency_gate must be > 0; ";
+  if (degenerate_min_run < 1) why << "degenerate_min_run must be >= 1; ";
+  if (!(degenerate_direction_tolerance >= 0.0 && degenerate_direction_tolerance <= M_PI / 2)) {
+    why << "degenerate_direction_tolerance must be in [0, pi/2]; ";
+  }
   return why.str();
 }
 
@@ -38,22 +42,46 @@ void MeasurementChains::restart(Chain* c, double t) const {
   c->pose = Pose3::Identity();
   c->links = 0;
   c->path = 0.0;
+  c->slip.setZero();
   c->trusted = true;
 }
 
 SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
                                             const std::function<bool(double)>& pose_known) {
   auto it = chains_.find(m.sensor_id);
-  const bool trusted = m.t_end - m.t_start <= options_.max_step &&
-                       !(m.quality.degeneracy > options_.max_degeneracy);
-  const bool continues = it != chains_.end() && trusted &&
-                         std::abs(m.t_start - it->second.last) <= options_.stamp_tolerance &&
-                         m.t_end - it->second.anchor <= options_.span &&
-                         pose_known(it->second.anchor);
+  const bool short_step = m.t_end - m.t_start <= options_.max_step;
+  const bool follows = it != chains_.end() && short_step &&
+                       std::abs(m.t_start - it->second.last) <= options_.stamp_tolerance &&
+                       m.t_end - it->second.anchor <= options_.span &&
+                       pose_known(it->second.anchor);
+  // A degenerate step is chained only inside a lasting degeneracy along a steady direction
+  // (a corridor); an isolated flagged step (the first registration after a dropout or fog,
+  // wrong in every direction) is fused alone, as any untrusted step.
+  const bool flagged = m.quality.degeneracy > options_.max_degeneracy;
+  const bool has_direction =
+      m.quality.degenerate_direction.allFinite() && m.quality.degenerate_direction.norm() > 0.5;
+  const Vec3 dir = has_direction ? Vec3(m.quality.degenerate_direction.normalized()) : Vec3::Zero();
+  DegenerateRun& run = runs_[m.sensor_id];
+  const bool steady = flagged && has_direction && run.steps > 0 &&
+                      std::abs(dir.dot(run.direction)) >= std::cos(options_.degenerate_direction_tolerance);
+  run.steps = flagged && has_direction ? (steady ? run.steps + 1 : 1) : 0;
+  run.direction = dir;
+  const bool degenerate =
+      flagged && options_.chain_degenerate && steady && run.steps >= options_.degenerate_min_run;
+  const bool trusted = short_step && (!flagged || degenerate);
+  const bool continues = follows && trusted;
   Chain& c = chains_[m.sensor_id];
   if (!continues) restart(&c, m.t_start);
   c.pose = c.pose * m.pose;
   c.pose.linear() = Eigen::Quaterniond(c.pose.linear()).normalized().toRotationMatrix();
+  if (degenerate) {
+    // The front-end's frame slips with the registration along the degenerate direction: that
+    // part of the step's variance accumulates (in the anchor frame) instead of cancelling.
+    const Vec3 d = m.quality.degenerate_direction.normalized();
+    const double var = d.dot(m.covariance.topLeftCorner<3, 3>() * d);
+    const Vec3 da = c.pose.linear() * d;
+    if (std::isfinite(var) && var > 0.0) c.slip += var * da * da.transpose();
+  }
   c.last = m.t_end;
   c.path += m.pose.translation().norm();
   c.trusted = trusted;
@@ -68,6 +96,8 @@ SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
     z.covariance = 2.0 * m.covariance;
     z.covariance.topLeftCorner<3, 3>() += Mat3::Identity() * st * st;
     z.covariance.bottomRightCorner<3, 3>() += Mat3::Identity() * sr * sr;
+    const Mat3 R = c.pose.linear();
+    z.covariance.topLeftCorner<3, 3>() += R.transpose() * c.slip * R;
   }
   return z;
 }
@@ -81,7 +111,10 @@ void MeasurementChains::close(const std::string& sensor_id, double t_end, bool r
   }
 }
 
-void MeasurementChains::reset(const std::string& sensor_id) { chains_.erase(sensor_id); }
+void MeasurementChains::reset(const std::string& sensor_id) {
+  chains_.erase(sensor_id);
+  runs_.erase(sensor_id);
+}
 
 bool MeasurementChains::consistent(double d2) const {
   return std::isfinite(d2) && d2 <= options_.consistency_gate * options_.consistency_gate;
@@ -89,7 +122,9 @@ bool MeasurementChains::consistent(double d2) const {
 
 void MeasurementChains::restartWith(const SensorMeasurement& m) {
   chains_.erase(m.sensor_id);
+  const DegenerateRun counted = runs_[m.sensor_id];  // the step was counted by its extend()
   extend(m, [](double) { return false; });
+  runs_[m.sensor_id] = counted;
 }
 
 double MeasurementChains::anchor(const std::string& sensor_id) const {

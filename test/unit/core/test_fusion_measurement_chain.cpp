@@ -95,9 +95,10 @@ TEST(MeasurementChain, GapsLongOrDegenerateStepsSpanAndLostAnchorsRestart) {
   EXPECT_EQ(c.links("lidar"), 1);
   c.close("lidar", 1.4, false);
   EXPECT_EQ(c.anchor("lidar"), 1.4);
-  // A degenerate step likewise.
+  // An isolated degenerate step (not a lasting degeneracy) likewise.
   SensorMeasurement deg = step(1.4, 1.5, 0.1);
   deg.quality.degeneracy = 0.9;
+  deg.quality.degenerate_direction = Vec3::UnitX();
   EXPECT_EQ(c.extend(deg, kKnown).t_start, 1.4);
   c.close("lidar", 1.5, false);
   EXPECT_EQ(c.anchor("lidar"), 1.5);
@@ -129,6 +130,62 @@ TEST(MeasurementChain, GapsLongOrDegenerateStepsSpanAndLostAnchorsRestart) {
   c.reset("lidar");
   EXPECT_TRUE(std::isnan(c.anchor("lidar")));
   EXPECT_EQ(c.links("lidar"), 0);
+}
+
+TEST(MeasurementChain, DegenerateStepsAccumulateTheirVarianceAlongTheDirectionOnly) {
+  ChainOptions o;
+  o.lidar_drift_translation = 0.0;
+  o.lidar_drift_rotation = 0.0;
+  o.degenerate_min_run = 4;
+  MeasurementChains c(o);
+  // A corridor along the anchor's x axis; the first step turns the robot by 90 degrees, so
+  // in the body frame at each step's end (the covariance's frame) the axis is body y.
+  // (the first 3 flagged steps of the run are fused alone, the chain starts with the fourth)
+  SensorMeasurement z;
+  const double var_axis = 0.25, var = 1e-4;
+  const auto degenerate = [&](int k) {
+    SensorMeasurement m = step(0.1 * k, 0.1 * (k + 1), 0.1, k == 0 ? M_PI / 2 : 0.0);
+    m.quality.degeneracy = 0.9;
+    m.quality.degenerate_direction = k % 2 ? Vec3::UnitY() : Vec3(-Vec3::UnitY());  // sign-free
+    m.covariance(1, 1) = var_axis;
+    return m;
+  };
+  for (int k = 0; k < 3; ++k) {
+    z = c.extend(degenerate(k), kKnown);
+    c.close("lidar", z.t_end, false);
+    EXPECT_EQ(z.t_start, 0.1 * k);
+    EXPECT_EQ(c.anchor("lidar"), 0.1 * (k + 1)) << k;
+  }
+  for (int k = 3; k < 8; ++k) {
+    z = c.extend(degenerate(k), kKnown);
+    c.close("lidar", z.t_end, false);
+  }
+  EXPECT_NEAR(z.t_start, 0.3, 1e-12);
+  EXPECT_EQ(c.links("lidar"), 5);
+  // Along the axis (body y at the end): twice the last step's plus the five slips.
+  EXPECT_NEAR(z.covariance(1, 1), 2.0 * var_axis + 5.0 * var_axis, 1e-9);
+  // Across it (body x, z) only twice the step's: the walls keep the chain drift free there.
+  EXPECT_NEAR(z.covariance(0, 0), 2.0 * var, 1e-9);
+  EXPECT_NEAR(z.covariance(2, 2), 2.0 * var, 1e-9);
+  EXPECT_NEAR(z.covariance(0, 1), 0.0, 1e-9);
+  // A well-constrained step after them keeps the slip the chain has gathered.
+  const SensorMeasurement good = step(0.8, 0.9, 0.1);
+  z = c.extend(good, kKnown);
+  EXPECT_NEAR(z.covariance(1, 1), 2.0 * var + 5.0 * var_axis, 1e-9);
+  // A restart forgets it.
+  c.reset("lidar");
+  z = c.extend(good, kKnown);
+  c.close("lidar", 0.9, false);
+  z = c.extend(step(0.9, 1.0, 0.1), kKnown);
+  EXPECT_NEAR(z.covariance(1, 1), 2.0 * var, 1e-9);
+  // A flagged step whose direction turned away from the run's starts a new run.
+  c.reset("lidar");
+  for (int k = 0; k < 5; ++k) c.extend(degenerate(k), kKnown), c.close("lidar", 0.1 * (k + 1), false);
+  SensorMeasurement turned = degenerate(5);
+  turned.quality.degenerate_direction = Vec3::UnitZ();
+  EXPECT_NEAR(c.extend(turned, kKnown).t_start, 0.5, 1e-12);
+  c.close("lidar", 0.6, false);
+  EXPECT_NEAR(c.anchor("lidar"), 0.6, 1e-12);
 }
 
 TEST(MeasurementChain, OnlyRelativeMapBasedMeasurementsAreChained) {

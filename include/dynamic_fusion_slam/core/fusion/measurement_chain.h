@@ -14,9 +14,14 @@
  *  - a step continues the chain when it starts where the last one ended, the anchor's pose is
  *    still known, the chain is younger than `span`, and the step is trustworthy as part of the
  *    front-end's frame: not longer than `max_step` (a longer one bridged a gap on the
- *    front-end's own guess) and not flagged more degenerate than `max_degeneracy` (the
- *    registration may slip along the degenerate axis). Otherwise a new chain starts at the
- *    step's start.
+ *    front-end's own guess). Otherwise a new chain starts at the step's start.
+ *  - a step flagged more degenerate than `max_degeneracy` (with a degenerate direction), from
+ *    the `degenerate_min_run`-th step in a row flagged along a steady direction on, stays in
+ *    the chain (or starts one), but the front-end's frame may slip along that direction (in a corridor the
+ *    local map slides with the scans along the axis, while the walls still fix the heading and
+ *    the lateral position): the step's variance along the direction is accumulated over the
+ *    chain's links (in the anchor frame) and added to the chained covariance, so the chain
+ *    keeps its drift-free lateral and heading information and none along the axis.
  *  - the estimator drops a chain whose own innovation (chained pose against the current
  *    estimate) is more than `consistency_gate` standard deviations off: the front-end's frame
  *    moved (after a LiDAR dropout the first registrations against the old map slipped 0.2 m
@@ -46,6 +51,14 @@ struct ChainOptions {
   double max_step = 0.5;                  ///< longer steps are not chained [s]
   double max_degeneracy = 0.5;            ///< more degenerate steps are not chained [0, 1]
   double consistency_gate = 6.0;          ///< [standard deviations] of a chain's innovation
+  /// Degenerate steps stay in the chain with their variance along the degenerate direction
+  /// accumulated (false: they restart it, the rule before 2026-12-14; for comparisons).
+  bool chain_degenerate = true;
+  /// Flagged steps in a row (directions within degenerate_direction_tolerance) from which on
+  /// they are chained; the ones before are fused alone (>= 1: the first flagged step after a
+  /// well-constrained one, e.g. the first registration after a dropout, never is).
+  int degenerate_min_run = 2;
+  double degenerate_direction_tolerance = 0.5;  ///< [rad] between consecutive flagged steps
   double stamp_tolerance = 2e-3;          ///< a step continues when it starts this close [s]
   double lidar_drift_translation = 0.003; ///< LiDAR chain drift [m per m travelled]
   double lidar_drift_rotation = 2e-4;     ///< [rad per m travelled]
@@ -94,12 +107,20 @@ class MeasurementChains {
     Pose3 pose = Pose3::Identity();
     int links = 0;
     double path = 0.0;  ///< [m]
+    Mat3 slip = Mat3::Zero();  ///< variance accumulated along degenerate directions (anchor frame)
     bool trusted = true;  ///< the last step may be part of a chain
   };
   void restart(Chain* c, double t) const;
 
+  /// Consecutive flagged steps of a sensor along a steady direction (kept over restarts).
+  struct DegenerateRun {
+    int steps = 0;
+    Vec3 direction = Vec3::Zero();  ///< of the last flagged step (body frame)
+  };
+
   ChainOptions options_;
   std::map<std::string, Chain> chains_;
+  std::map<std::string, DegenerateRun> runs_;
 };
 
 }  // namespace core
