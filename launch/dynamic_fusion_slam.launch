@@ -17,11 +17,15 @@
   <arg name="bag" default=""/>
   <arg name="use_sim_time" default="$(eval arg('bag') != '')"/>
   <arg name="bag_rate" default="1.0"/>
+  <arg name="clock_hz" default="100"/>    <!-- rate of the bag clock (1000: 1 ms resolution) -->
   <arg name="rviz" default="false"/>
   <arg name="estimator" default="sliding_window"/>  <!-- or dead_reckoning -->
   <arg name="static_fusion" default="false"/>        <!-- every adaptive mechanism off -->
   <arg name="dead_reckoning_source" default="imu_odometry"/>
   <arg name="manager" default="dfs_manager"/>
+  <!-- LiDAR spin direction for the deskew: real Velodynes spin clockwise (seen from above);
+       the project's simulator counter-clockwise, so pass false for its bags. -->
+  <arg name="lidar_clockwise" default="true"/>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
 
@@ -37,6 +41,7 @@
 
   <include if="$(arg lidar)" file="$(dirname)/include/lidar.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="clockwise" value="$(arg lidar_clockwise)"/>
   </include>
 
   <include if="$(arg mapping)" file="$(dirname)/include/mapping.launch">
@@ -62,7 +67,7 @@
   </node>
 
   <node if="$(eval arg('bag') != '')" pkg="rosbag" type="play" name="bag_play"
-        args="--clock --quiet -r $(arg bag_rate) $(arg bag)" required="false">
+        args="--clock --hz $(arg clock_hz) --quiet -r $(arg bag_rate) $(arg bag)" required="false">
     <remap from="/points_raw" to="points_raw"/>
   </node>
 

@@ -60,4 +60,4 @@ PY
 done
 echo
 echo "Files: ${out} (bag, ground truth ${bag}.gt.tum, trajectories *.tum, latency and status CSVs)."
-echo "Watch it live: roslaunch dynamic_fusion_slam dynamic_fusion_slam.launch bag:=${bag} stereo:=false rviz:=true"
+echo "Watch it live: roslaunch dynamic_fusion_slam dynamic_fusion_slam.launch bag:=${bag} stereo:=false lidar_clockwise:=false rviz:=true"

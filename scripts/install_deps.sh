@@ -10,7 +10,7 @@ PACKAGES=(
   libtf2-ros-dev libtf2-eigen-dev librostest-dev python3-rostest libpcl-conversions-dev
   libcv-bridge-dev libimage-transport-dev libmessage-filters-dev libdiagnostic-updater-dev
   libmrpt-maps-dev libmrpt-ros1bridge-dev liboctomap-dev libceres-dev libpcl-dev libopencv-dev
-  libeigen3-dev libyaml-cpp-dev liblz4-dev python3-sensor-msgs python3-numpy python3-venv libnanoflann-dev
+  libeigen3-dev libyaml-cpp-dev liblz4-dev python3-sensor-msgs python3-diagnostic-msgs python3-numpy python3-venv libnanoflann-dev
   python3-pip rviz xvfb xauth imagemagick libgl1-mesa-dri catkin-lint
 )
 

@@ -4,6 +4,7 @@
  * odometry in; odometry, path, TF, sensor weights/health and /diagnostics out.
  */
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
+#include "dynamic_fusion_slam/core/fusion/sliding_window_estimator.h"
 #include "dynamic_fusion_slam/ros/conversions.h"
 #include "dynamic_fusion_slam/ros/fusion_parameters.h"
 
@@ -23,6 +24,9 @@
 
 #include <boost/make_shared.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -42,6 +46,7 @@ class FusionNodelet : public nodelet::Nodelet {
   void statusTimerCb(const ros::TimerEvent&);
   bool saveTrajectoryCb(SaveTrajectory::Request& req, SaveTrajectory::Response& res);
   void publishState(const ros::Time& stamp);
+  void recordLatencies();
   bool imuRotation(const std::string& frame, Eigen::Matrix3d& R);
   void reject(const std::string& key, const std::string& why);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -69,6 +74,12 @@ class FusionNodelet : public nodelet::Nodelet {
   nav_msgs::Path path_;
   std::map<std::string, std::string> rejections_;  // diagnostics key -> last reason
   std::map<std::string, int> rejection_counts_;
+  // Measurement stamp (t_end) to the odometry published after the estimator processed it,
+  // in ROS time (the /clock of a played bag), per measurement; the latest latency_window_.
+  std::size_t latency_window_ = 5000;
+  ros::Time last_stamp_;  // of the last odometry / TF published
+  std::deque<double> latencies_ms_;
+  double latency_done_t_ = -1e300;  // stamp of the newest solve record counted
 };
 
 void FusionNodelet::onInit() {
@@ -190,10 +201,18 @@ void FusionNodelet::odomCb(const nav_msgs::Odometry::ConstPtr& msg) {
   publishState(msg->header.stamp);
 }
 
-void FusionNodelet::publishState(const ros::Time& stamp) {
+void FusionNodelet::publishState(const ros::Time& input_stamp) {
   if (!estimator_->hasState()) return;
   const core::NavState s = estimator_->state();
   if (!s.pose.matrix().allFinite()) return;  // never publish a NaN
+  // The state is at the newest IMU time, which is usually later than the stamp of the
+  // measurement that triggered this call: stamp with the state's own time.
+  ros::Time stamp = input_stamp;
+  if (std::isfinite(s.t) && s.t > 0.0 && s.t < 4e9) stamp = ros::Time(s.t);
+  // One odometry and TF per state time (tf2 refuses repeated stamps): a measurement fused at
+  // the time already published shows in the next IMU step's output.
+  if (stamp <= last_stamp_) return;
+  last_stamp_ = stamp;
   auto odom = boost::make_shared<nav_msgs::Odometry>(conversions::toOdometryMsg(
       s, estimator_->poseCovariance(), options_.odom_frame, options_.base_frame));
   odom->header.stamp = stamp;
@@ -228,6 +247,22 @@ void FusionNodelet::publishState(const ros::Time& stamp) {
   }
   odom_pub_.publish(odom);
   odom_freq_->tick();
+  recordLatencies();
+}
+
+void FusionNodelet::recordLatencies() {
+  const auto* sw = dynamic_cast<const core::SlidingWindowEstimator*>(estimator_.get());
+  if (!sw) return;
+  const std::vector<core::SolveRecord>& rec = sw->solveRecords();
+  const double now = ros::Time::now().toSec();
+  double newest = latency_done_t_;
+  for (auto it = rec.rbegin(); it != rec.rend() && it->t > latency_done_t_; ++it) {
+    const double ms = (now - it->t) * 1e3;
+    if (std::isfinite(ms) && ms >= 0.0) latencies_ms_.push_back(ms);
+    newest = std::max(newest, it->t);
+  }
+  latency_done_t_ = newest;
+  while (latencies_ms_.size() > latency_window_) latencies_ms_.pop_front();
 }
 
 void FusionNodelet::statusTimerCb(const ros::TimerEvent&) {
@@ -258,6 +293,15 @@ void FusionNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
     stat.add(s.sensor_id + "_state", core::sensorStateName(s.state));
     stat.addf(s.sensor_id + "_accepted", "%d", s.accepted);
     stat.addf(s.sensor_id + "_rejected", "%d", s.rejected);
+  }
+  if (!latencies_ms_.empty()) {  // stamp to published odometry, ROS time
+    std::vector<double> v(latencies_ms_.begin(), latencies_ms_.end());
+    std::sort(v.begin(), v.end());
+    const auto at = [&v](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+    stat.addf("latency_samples", "%zu", v.size());
+    stat.addf("latency_median_ms", "%.2f", at(0.5));
+    stat.addf("latency_p99_ms", "%.2f", at(0.99));
+    stat.addf("latency_max_ms", "%.2f", v.back());
   }
   for (const auto& r : rejections_) {
     stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "inputs dropped");
