@@ -9,7 +9,8 @@
 # Resolution: the bag clock (1 ms).
 #
 #   test/benchmarks/nodelet_latency.sh [DEVEL_DIR] [DURATION_S=20] [SCENARIO=indoor_hall] [OUT_DIR]
-# DEVEL_DIR: the workspace's devel/ (default $DFS_WS/devel).
+# DEVEL_DIR: the workspace's devel/ (default $DFS_WS/devel). LAUNCH_ARGS (environment): more
+# arguments for the top launch, e.g. "mapping:=false".
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 DEVEL="${1:-${DFS_WS:-${TMPDIR:-/tmp}/dfs_ws}/devel}"
@@ -32,7 +33,8 @@ if [[ ! -f "${bag}" ]]; then
 fi
 echo "=== playing ${bag} in real time into the top launch"
 roslaunch --port "${ROS_MASTER_URI##*:}" dynamic_fusion_slam dynamic_fusion_slam.launch \
-    bag:="${bag}" clock_hz:=1000 lidar_clockwise:=false rviz:=false > "${OUT}/roslaunch.log" 2>&1 &
+    bag:="${bag}" clock_hz:=1000 lidar_clockwise:=false rviz:=false ${LAUNCH_ARGS:-} \
+    > "${OUT}/roslaunch.log" 2>&1 &
 launch_pid=$!
 trap 'kill -INT ${launch_pid} 2>/dev/null || true; wait ${launch_pid} 2>/dev/null || true' EXIT
 sleep 3
@@ -59,4 +61,10 @@ kv = latest["kv"]
 print("fusion nodelet (%s): %s measurements, stamp to published odometry: median %s ms, p99 %s ms, max %s ms"
       % (latest["name"], kv["latency_samples"], kv["latency_median_ms"], kv["latency_p99_ms"],
          kv["latency_max_ms"]))
+for key in sorted(kv):
+    if key.endswith("_latency_median_ms"):
+        sensor = key[:-len("_latency_median_ms")]
+        p = sensor + "_latency_"
+        print("  %-12s %5s measurements: median %s ms, p99 %s ms, max %s ms"
+              % (sensor, kv[p + "samples"], kv[p + "median_ms"], kv[p + "p99_ms"], kv[p + "max_ms"]))
 PY

@@ -117,6 +117,7 @@ struct SlidingWindowEstimator::Impl {
   FusionMode mode = FusionMode::Normal;
   bool reanchor_pending = false;
   int solves = 0;
+  long record_count = 0;
   // --- helpers ---------------------------------------------------------------------------
   SensorStatus& statusOf(const std::string& id, SensorKind kind) {
     return statusEntry(status, id, kind);
@@ -381,6 +382,7 @@ struct SlidingWindowEstimator::Impl {
       records.erase(records.begin(), records.begin() + records.size() / 2);  // bounded in a long run
     }
     records.push_back(rec);
+    ++record_count;
     status.mode = mode;
   }
 
@@ -458,6 +460,8 @@ std::string SlidingWindowEstimator::name() const {
 
 const SlidingWindowOptions& SlidingWindowEstimator::options() const { return impl_->options; }
 int SlidingWindowEstimator::windowSize() const { return impl_->graph.size(); }
+long SlidingWindowEstimator::solveCount() const { return impl_->record_count; }
+
 const std::vector<SolveRecord>& SlidingWindowEstimator::solveRecords() const {
   return impl_->records;
 }

@@ -79,7 +79,8 @@ class FusionNodelet : public nodelet::Nodelet {
   std::size_t latency_window_ = 5000;
   ros::Time last_stamp_;  // of the last odometry / TF published
   std::deque<double> latencies_ms_;
-  double latency_done_t_ = -1e300;  // stamp of the newest solve record counted
+  std::map<std::string, std::deque<double>> sensor_latencies_ms_;
+  long latency_records_done_ = 0;  // solve records counted
 };
 
 void FusionNodelet::onInit() {
@@ -253,15 +254,19 @@ void FusionNodelet::publishState(const ros::Time& input_stamp) {
 void FusionNodelet::recordLatencies() {
   const auto* sw = dynamic_cast<const core::SlidingWindowEstimator*>(estimator_.get());
   if (!sw) return;
+  // In processing order (a LiDAR sweep is processed after camera frames stamped later).
   const std::vector<core::SolveRecord>& rec = sw->solveRecords();
+  const long fresh = std::min<long>(sw->solveCount() - latency_records_done_, static_cast<long>(rec.size()));
+  latency_records_done_ = sw->solveCount();
   const double now = ros::Time::now().toSec();
-  double newest = latency_done_t_;
-  for (auto it = rec.rbegin(); it != rec.rend() && it->t > latency_done_t_; ++it) {
-    const double ms = (now - it->t) * 1e3;
-    if (std::isfinite(ms) && ms >= 0.0) latencies_ms_.push_back(ms);
-    newest = std::max(newest, it->t);
+  for (std::size_t k = rec.size() - static_cast<std::size_t>(std::max<long>(fresh, 0)); k < rec.size(); ++k) {
+    const double ms = (now - rec[k].t) * 1e3;
+    if (!std::isfinite(ms) || ms < 0.0) continue;
+    latencies_ms_.push_back(ms);
+    std::deque<double>& d = sensor_latencies_ms_[rec[k].sensor_id];
+    d.push_back(ms);
+    while (d.size() > latency_window_) d.pop_front();
   }
-  latency_done_t_ = newest;
   while (latencies_ms_.size() > latency_window_) latencies_ms_.pop_front();
 }
 
@@ -294,15 +299,19 @@ void FusionNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
     stat.addf(s.sensor_id + "_accepted", "%d", s.accepted);
     stat.addf(s.sensor_id + "_rejected", "%d", s.rejected);
   }
-  if (!latencies_ms_.empty()) {  // stamp to published odometry, ROS time
-    std::vector<double> v(latencies_ms_.begin(), latencies_ms_.end());
+  // Stamp to published odometry (ROS time), all measurements and per sensor.
+  const auto latency = [&stat](const std::string& prefix, const std::deque<double>& d) {
+    if (d.empty()) return;
+    std::vector<double> v(d.begin(), d.end());
     std::sort(v.begin(), v.end());
     const auto at = [&v](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
-    stat.addf("latency_samples", "%zu", v.size());
-    stat.addf("latency_median_ms", "%.2f", at(0.5));
-    stat.addf("latency_p99_ms", "%.2f", at(0.99));
-    stat.addf("latency_max_ms", "%.2f", v.back());
-  }
+    stat.addf(prefix + "samples", "%zu", v.size());
+    stat.addf(prefix + "median_ms", "%.2f", at(0.5));
+    stat.addf(prefix + "p99_ms", "%.2f", at(0.99));
+    stat.addf(prefix + "max_ms", "%.2f", v.back());
+  };
+  latency("latency_", latencies_ms_);
+  for (const auto& kv : sensor_latencies_ms_) latency(kv.first + "_latency_", kv.second);
   for (const auto& r : rejections_) {
     stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "inputs dropped");
     stat.add(r.first, std::to_string(rejection_counts_[r.first]) + " dropped, last: " + r.second);

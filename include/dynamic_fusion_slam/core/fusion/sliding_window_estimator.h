@@ -131,6 +131,9 @@ class SlidingWindowEstimator : public Estimator {
   /// Nodes in the window, and the per-measurement records (the latest 100000 to 200000).
   int windowSize() const;
   const std::vector<SolveRecord>& solveRecords() const;
+  /// Records appended since construction (the newest solveCount() - previous count of
+  /// solveRecords() are new; older ones may have been dropped).
+  long solveCount() const;
 
  private:
   struct Impl;
