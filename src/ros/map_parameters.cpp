@@ -32,6 +32,7 @@ std::string MapNodeletOptions::validate() const {
     err << "need finite color_z_min <= color_z_max; ";
   if (save_prefix.empty()) err << "save_prefix must not be empty; ";
   if (!(warn_throttle >= 0.0)) err << "warn_throttle must be >= 0; ";
+  if (worker_nice < 0 || worker_nice > 19) err << "worker_nice must be in [0, 19]; ";
   err << mapper.validate();
   return err.str();
 }
@@ -48,6 +49,7 @@ std::string loadMapOptions(const ros::NodeHandle& pnh, MapNodeletOptions& o) {
   pnh.param("color_z_max", o.color_z_max, o.color_z_max);
   pnh.param("save_prefix", o.save_prefix, o.save_prefix);
   pnh.param("warn_throttle", o.warn_throttle, o.warn_throttle);
+  pnh.param("worker_nice", o.worker_nice, o.worker_nice);
 
   core::mapping::MapperOptions& m = o.mapper;
   pnh.param("insert_every_n", m.insert_every_n, m.insert_every_n);

@@ -31,6 +31,9 @@ struct MapNodeletOptions {
   double color_z_max = 0.0;
   std::string save_prefix = "/tmp/dfs_map";  ///< default of ~save_map's path_prefix
   double warn_throttle = 5.0;      ///< [s] between repeated warnings
+  /// Nice value of the insertion thread (0..19): mapping is background work, the front-ends
+  /// and the fusion in the same manager come first on a busy CPU.
+  int worker_nice = 10;
   core::mapping::MapperOptions mapper;  ///< octomap/..., points/..., grid/..., insert_every_n
 
   /// Empty when valid, else every problem found.

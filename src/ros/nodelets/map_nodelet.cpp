@@ -45,6 +45,10 @@
 #include <mutex>
 #include <thread>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 namespace dynamic_fusion_slam {
 
 class MapNodelet : public nodelet::Nodelet {
@@ -280,6 +284,11 @@ int MapNodelet::tryInsert(Current* c) {
 }
 
 void MapNodelet::workerLoop() {
+  // Linux: the nice value is per thread; raising it needs no privilege.
+  if (options_.worker_nice > 0 &&
+      setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), options_.worker_nice) != 0) {
+    NODELET_WARN("map: could not lower the insertion thread's priority (nice %d)", options_.worker_nice);
+  }
   std::unique_ptr<Current> current;
   while (running_) {
     if (!current) {
