@@ -18,6 +18,7 @@
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 
 #include "test_lidar_sim_sink.h"
+#include "test_step_error.h"
 
 #include <gtest/gtest.h>
 
@@ -36,19 +37,8 @@ namespace {
 
 using Meas = SensorMeasurement;
 
-Vec6 errorOf(const Pose3& Z, const Pose3& truth) {
-  const Pose3 E = Z.inverse() * truth;
-  Vec6 e;
-  e.head<3>() = E.translation();
-  e.tail<3>() = logSO3(E.linear());
-  return e;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using dynamic_fusion_slam::test::median;
+using dynamic_fusion_slam::test::stepError;
 
 struct Consistency {
   int n = 0;
@@ -100,7 +90,7 @@ std::vector<Consistency> run(const std::string& scenario, double duration, const
     std::vector<double> et, nees;
     double sq_t = 0, sq_r = 0, st = 0, nr = 0;
     for (const Meas& m : meas) {
-      const Vec6 e = errorOf(m.pose, truthOf(m, shift));
+      const Vec6 e = stepError(m.pose, truthOf(m, shift));
       et.push_back(e.head<3>().norm());
       sq_t += e.head<3>().squaredNorm();
       sq_r += e.tail<3>().squaredNorm();
@@ -131,8 +121,8 @@ std::vector<Consistency> run(const std::string& scenario, double duration, const
     for (std::size_t k = 1; k < meas.size(); ++k) {
       const Pose3 tk = truthOf(meas[k], shift), tp = truthOf(meas[k - 1], shift);
       const Vec3 d = tk.translation() - tp.translation();
-      const Vec3 e = errorOf(meas[k].pose, tk).head<3>();
-      const Vec3 e0 = errorOf(meas[k - 1].pose, tp).head<3>();
+      const Vec3 e = stepError(meas[k].pose, tk).head<3>();
+      const Vec3 e0 = stepError(meas[k - 1].pose, tp).head<3>();
       num += e.dot(d);
       den += d.squaredNorm();
       ee += e.squaredNorm();

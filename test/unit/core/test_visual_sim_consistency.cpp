@@ -24,6 +24,7 @@
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
+#include "test_step_error.h"
 
 #include <gtest/gtest.h>
 
@@ -73,19 +74,8 @@ class StepSink : public SimSink {
   bool previous_keyframe_ = false;
 };
 
-Vec6 errorOf(const Pose3& Z, const Pose3& truth) {
-  const Pose3 E = Z.inverse() * truth;
-  Vec6 e;
-  e.head<3>() = E.translation();
-  e.tail<3>() = logSO3(E.linear());
-  return e;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using dynamic_fusion_slam::test::median;
+using dynamic_fusion_slam::test::stepError;
 
 struct Consistency {
   int n = 0, frames = 0, keyframes = 0;
@@ -139,7 +129,7 @@ Consistency run(const std::string& scenario, double duration, const v::VisualOdo
     const SensorMeasurement& m = s.m;
     const Pose3 truth =
         simulator.trajectory().pose(m.t_start).inverse() * simulator.trajectory().pose(m.t_end);
-    const Vec6 e = errorOf(m.pose, truth);
+    const Vec6 e = stepError(m.pose, truth);
     et.push_back(e.head<3>().norm());
     sq_t += e.head<3>().squaredNorm();
     sq_r += e.tail<3>().squaredNorm();
