@@ -1,6 +1,7 @@
 #include "dynamic_fusion_slam/core/fusion/sliding_window_estimator.h"
 
 #include "dynamic_fusion_slam/core/fusion/degeneracy_inflation.h"
+#include "dynamic_fusion_slam/core/fusion/motion_prediction.h"
 #include "dynamic_fusion_slam/core/fusion/odometry_buffer.h"
 #include "dynamic_fusion_slam/core/fusion/sliding_window_graph.h"
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
@@ -165,50 +166,9 @@ struct SlidingWindowEstimator::Impl {
     if (n->has_cov) output_cov = n->cov.topLeftCorner<6, 6>();
   }
 
-  /// 6x6 covariance of the relative motion a -> b predicted from node a (its pose held).
-  Mat6 predictionCovariance(double ta, double tb, const NavState& state_b) {
-    const GraphNode* a = graph.find(ta);
-    Mat15 P = a && a->has_cov ? a->cov : initialCovariance();
-    P.topRows<6>().setZero();
-    P.leftCols<6>().setZero();
-    const NavState sa = a ? unpackNode(a->x.data(), a->t) : state_b;
-    Mat15 Pb = Mat15::Zero();
-    bool done = false;
-    const double dt = tb - ta;
-    if (options.use_imu && a && graph.imuUntil() >= tb && dt > 0.0) {
-      const std::vector<ImuSample> samples = graph.imuSlice(ta, tb);
-      PreintegrationOptions noise = options.imu;
-      noise.gyro_noise_density *= std::sqrt(imu_cov_scale);
-      noise.accel_noise_density *= std::sqrt(imu_cov_scale);
-      if (samples.size() >= 2 && options.adaptive.enable_unscented) {
-        UnscentedOptions u;
-        u.alpha = options.adaptive.ut_alpha;
-        u.beta = options.adaptive.ut_beta;
-        u.kappa = options.adaptive.ut_kappa;
-        const NavUtResult r = unscentedPropagateNavState(sa, P, samples, noise, u);
-        if (r.ok) {
-          Pb = r.cov;
-          done = true;
-        }
-      }
-      if (!done && samples.size() >= 2) {
-        ImuPreintegration pre(noise, sa.gyro_bias, sa.accel_bias);
-        if (pre.integrateInterval(samples, ta, tb)) {
-          Pb = pre.propagateCovariance(sa, P);
-          done = true;
-        }
-      }
-    }
-    if (!done) {
-      const double d = std::max(dt, 1e-3);
-      Pb.block<3, 3>(kErrP, kErrP) =
-          Mat3::Identity() * (sq(options.motion.accel) * d * d * d / 3.0) + P.block<3, 3>(kErrV, kErrV) * d * d;
-      Pb.block<3, 3>(kErrR, kErrR) = Mat3::Identity() * sq(options.motion.rotation * d);
-    }
-    Mat6 J = Mat6::Identity();
-    J.topLeftCorner<3, 3>() = state_b.pose.linear().transpose();
-    const Mat6 S = J * Pb.topLeftCorner<6, 6>() * J.transpose();
-    return 0.5 * (S + S.transpose());
+  /// 6x6 covariance of the relative motion a -> b predicted from node a (motion_prediction.h).
+  Mat6 predictionCovariance(double ta, double tb, const NavState& state_b) const {
+    return predictRelativeMotionCovariance(graph, options, imu_cov_scale, initialCovariance(), ta, tb, state_b);
   }
 
   /**
