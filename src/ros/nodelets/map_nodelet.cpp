@@ -82,7 +82,8 @@ class MapNodelet : public nodelet::Nodelet {
   void connectCb(Output* out);
   bool saveMapCb(dynamic_fusion_slam::SaveMap::Request& req, dynamic_fusion_slam::SaveMap::Response& res);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
-  void drop(const std::string& key, const std::string& why);  ///< caller holds mutex_
+  /// Counts a dropped sweep (takes stats_mutex_; callers may hold mutex_, never the reverse).
+  void drop(const std::string& key, const std::string& why);
 
   MapNodeletOptions options_;
   std::unique_ptr<core::mapping::Mapper> mapper_;
@@ -105,6 +106,10 @@ class MapNodelet : public nodelet::Nodelet {
 
   std::uint64_t version_ = 0;  ///< bumped at every insertion
   ros::Time map_stamp_;        ///< stamp of the last inserted sweep
+  // received_ and drops_ are guarded by stats_mutex_, not mutex_: the cloud callback must not
+  // wait for an insertion (the worker holds mutex_ for it, up to hundreds of ms) and so hold a
+  // thread of the manager the front-ends and the fusion share.
+  std::mutex stats_mutex_;
   long received_ = 0, accepted_ = 0, inserted_ = 0, deskewed_ = 0, saves_ = 0;
   double insert_ms_last_ = 0.0, insert_ms_sum_ = 0.0, insert_ms_max_ = 0.0;
   std::string last_save_;
@@ -161,6 +166,7 @@ void MapNodelet::onInit() {
 }
 
 void MapNodelet::drop(const std::string& key, const std::string& why) {
+  std::lock_guard<std::mutex> stats(stats_mutex_);
   drops_.add(key, why);
   NODELET_WARN_THROTTLE(options_.warn_throttle, "map: sweep dropped (%s): %s", key.c_str(), why.c_str());
 }
@@ -190,8 +196,10 @@ void MapNodelet::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     }
   }
   queue_cv_.notify_one();
-  std::lock_guard<std::mutex> lock(mutex_);
-  ++received_;
+  {
+    std::lock_guard<std::mutex> stats(stats_mutex_);
+    ++received_;
+  }
   if (!key.empty()) drop(key, why);
 }
 
@@ -320,7 +328,9 @@ void MapNodelet::connectCb(Output* out) {
 }
 
 void MapNodelet::publishTimerCb(const ros::WallTimerEvent&) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  // During an insertion skip this tick rather than hold a manager thread until it ends.
+  std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return;
   updater_->force_update();  // wall clock: also after a bag's clock has stopped
   if (version_ == 0) return;
   std_msgs::Header header;
@@ -378,6 +388,7 @@ void MapNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     pending = queue_.size();
   }
   stat.add("map_frame", options_.map_frame);
+  std::lock_guard<std::mutex> stats(stats_mutex_);
   stat.addf("clouds_received", "%ld", received_);
   stat.addf("accepted", "%ld", accepted_);
   stat.addf("inserted", "%ld", inserted_);
