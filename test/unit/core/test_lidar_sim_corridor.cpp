@@ -30,13 +30,19 @@ Pose3 gtAt(const Trajectory& gt, double t) {
   return best->pose;
 }
 
-TEST(LidarSimCorridor, DegenerateDirectionIsTheCorridorAxis) {
+/// The corridor scenario, LiDAR and IMU only, without faults, for @p duration [s].
+sim::ScenarioOptions lidarOnlyCorridor(double duration) {
   sim::ScenarioOptions so =
       sim::loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/corridor.yaml");
-  so.duration = 4.0;
+  so.duration = duration;
   so.camera.enabled = false;
   so.wheel.enabled = false;
   so.faults.clear();
+  return so;
+}
+
+TEST(LidarSimCorridor, DegenerateDirectionIsTheCorridorAxis) {
+  const sim::ScenarioOptions so = lidarOnlyCorridor(4.0);
   sim::Simulator simulator(so);
   ASSERT_GT(simulator.world().degenerateAxis().norm(), 0.5);
   const Vec3 axis = simulator.world().degenerateAxis().normalized();
@@ -82,12 +88,7 @@ TEST(LidarSimCorridor, DegenerateDirectionIsTheCorridorAxis) {
 // LiDAR frame at t_end), divided by the stated sigma along the flagged direction (the
 // corridor axis when a sweep is not flagged), stays within 3 in at least 95 % of the steps.
 TEST(LidarSimCorridor, AlongAxisErrorCoveredByTheStatedSigma) {
-  sim::ScenarioOptions so =
-      sim::loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/corridor.yaml");
-  so.duration = 30.0;
-  so.camera.enabled = false;
-  so.wheel.enabled = false;
-  so.faults.clear();
+  const sim::ScenarioOptions so = lidarOnlyCorridor(30.0);
   sim::Simulator simulator(so);
   const Vec3 axis = simulator.world().degenerateAxis().normalized();
   l::LidarOdometryOptions opt = simLidarOptions(so.lidar);
