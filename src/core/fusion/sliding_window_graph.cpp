@@ -346,7 +346,7 @@ SolveSummary SlidingWindowGraph::solve(const std::map<std::string, double>& weig
   const std::map<double, GraphNode> backup = nodes_;
   auto P = build(weights);
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = std::max(options_.max_iterations, 1);
   so.max_solver_time_in_seconds = std::max(options_.time_budget, 1e-4);
   so.num_threads = 1;
@@ -393,11 +393,17 @@ bool SlidingWindowGraph::computeCovariances(const std::map<std::string, double>&
   }
   Eigen::LLT<Eigen::MatrixXd> llt(H);
   if (llt.info() != Eigen::Success) return false;
-  const Eigen::MatrixXd C = llt.solve(Eigen::MatrixXd::Identity(n, n));
-  if (!C.allFinite()) return false;
+  // Only the diagonal blocks of C = H^-1 = L^-T L^-1 are kept: with M = L^-1 (lower
+  // triangular), C_kk = M_k^T M_k over the column block k of M, whose rows above the block are
+  // zero. About half the work of solving H C = I for the whole inverse.
+  Eigen::MatrixXd M = Eigen::MatrixXd::Identity(n, n);
+  llt.matrixL().solveInPlace(M);
+  if (!M.allFinite()) return false;
   int k = 0;
   for (auto& kv : nodes_) {
-    kv.second.cov = C.block<kNodeTangent, kNodeTangent>(k * kNodeTangent, k * kNodeTangent);
+    const int c = k * kNodeTangent;
+    const auto Mk = M.block(c, c, n - c, kNodeTangent);
+    kv.second.cov = Mk.transpose() * Mk;
     kv.second.has_cov = true;
     ++k;
   }
