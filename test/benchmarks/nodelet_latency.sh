@@ -61,7 +61,15 @@ kv = latest["kv"]
 print("fusion nodelet (%s): %s measurements, stamp to published odometry: median %s ms, p99 %s ms, max %s ms"
       % (latest["name"], kv["latency_samples"], kv["latency_median_ms"], kv["latency_p99_ms"],
          kv["latency_max_ms"]))
+for part, what in (("frontend", "stamp to arrival in the fusion (front-end + transport)"),
+                   ("fusion", "arrival to published odometry (the fusion nodelet)")):
+    p = "latency_%s_" % part
+    if p + "median_ms" in kv:
+        print("  %-12s %5s measurements: median %s ms, p99 %s ms, max %s ms  [%s]"
+              % (part, kv[p + "samples"], kv[p + "median_ms"], kv[p + "p99_ms"], kv[p + "max_ms"], what))
 for key in sorted(kv):
+    if key.startswith("latency_"):
+        continue
     if key.endswith("_latency_median_ms"):
         sensor = key[:-len("_latency_median_ms")]
         p = sensor + "_latency_"

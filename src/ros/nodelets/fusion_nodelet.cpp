@@ -81,6 +81,11 @@ class FusionNodelet : public nodelet::Nodelet {
   std::deque<double> latencies_ms_;
   std::map<std::string, std::deque<double>> sensor_latencies_ms_;
   long latency_records_done_ = 0;  // solve records counted
+  // The same latency split at the measurement's arrival in this nodelet: stamp to arrival (the
+  // front-end's processing and the transport) and arrival to published odometry (the fusion:
+  // waiting for the IMU to cover the stamp, the solve, the next IMU step that publishes it).
+  std::map<std::pair<std::string, double>, ros::Time> arrivals_;  // (sensor, t_end) -> arrival
+  std::deque<double> frontend_latencies_ms_, fusion_latencies_ms_;
 };
 
 void FusionNodelet::onInit() {
@@ -171,6 +176,7 @@ void FusionNodelet::imuCb(const sensor_msgs::Imu::ConstPtr& msg) {
 }
 
 void FusionNodelet::measurementCb(const dynamic_fusion_slam::SensorMeasurement::ConstPtr& msg) {
+  const ros::Time arrival = ros::Time::now();
   const core::SensorMeasurement m = conversions::fromMsg(*msg);
   std::lock_guard<std::mutex> lock(mutex_);
   std::string why;
@@ -178,6 +184,7 @@ void FusionNodelet::measurementCb(const dynamic_fusion_slam::SensorMeasurement::
     reject(m.sensor_id + "_input", why);
     return;
   }
+  arrivals_[{m.sensor_id, m.t_end}] = arrival;  // until its solve record is counted
   publishState(msg->header.stamp);
 }
 
@@ -266,8 +273,23 @@ void FusionNodelet::recordLatencies() {
     std::deque<double>& d = sensor_latencies_ms_[rec[k].sensor_id];
     d.push_back(ms);
     while (d.size() > latency_window_) d.pop_front();
+    const auto it = arrivals_.find({rec[k].sensor_id, rec[k].t});
+    if (it != arrivals_.end()) {
+      frontend_latencies_ms_.push_back((it->second.toSec() - rec[k].t) * 1e3);
+      fusion_latencies_ms_.push_back((now - it->second.toSec()) * 1e3);
+      arrivals_.erase(it);
+    }
+  }
+  // Arrivals of measurements the estimator dropped or merged never meet a record: keep the
+  // newest few hundred only.
+  while (arrivals_.size() > 500) {
+    auto oldest = std::min_element(arrivals_.begin(), arrivals_.end(),
+                                   [](const auto& a, const auto& b) { return a.first.second < b.first.second; });
+    arrivals_.erase(oldest);
   }
   while (latencies_ms_.size() > latency_window_) latencies_ms_.pop_front();
+  while (frontend_latencies_ms_.size() > latency_window_) frontend_latencies_ms_.pop_front();
+  while (fusion_latencies_ms_.size() > latency_window_) fusion_latencies_ms_.pop_front();
 }
 
 void FusionNodelet::statusTimerCb(const ros::TimerEvent&) {
@@ -311,6 +333,8 @@ void FusionNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
     stat.addf(prefix + "max_ms", "%.2f", v.back());
   };
   latency("latency_", latencies_ms_);
+  latency("latency_frontend_", frontend_latencies_ms_);
+  latency("latency_fusion_", fusion_latencies_ms_);
   for (const auto& kv : sensor_latencies_ms_) latency(kv.first + "_latency_", kv.second);
   for (const auto& r : rejections_) {
     stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "inputs dropped");
