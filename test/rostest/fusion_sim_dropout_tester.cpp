@@ -3,6 +3,8 @@
 // Asserts that sensor_health and sensor_weights react to it (the LiDAR fails and loses its
 // weight during the gap, and recovers after it) and that the fused odometry ends within a
 // tolerance of the ground truth (the start aligned, as the estimator starts at the origin).
+// Also: the fusion's /diagnostics carry the latency figures, total and split at the arrival.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <dynamic_fusion_slam/SensorHealth.h>
 #include <dynamic_fusion_slam/SensorWeights.h>
 #include <gtest/gtest.h>
@@ -37,7 +39,17 @@ struct Listener {
   std::vector<std::pair<double, int>> lidar_state;
   std::vector<std::pair<double, double>> lidar_weight;
   std::vector<std::pair<double, Eigen::Isometry3d>> odom;
+  std::map<std::string, std::string> fusion_diag;  // the latest entry with latency figures
   double t0 = 0.0;
+
+  void diagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+    std::lock_guard<std::mutex> l(m);
+    for (const auto& st : msg->status) {
+      std::map<std::string, std::string> kv;
+      for (const auto& v : st.values) kv[v.key] = v.value;
+      if (kv.count("latency_samples")) fusion_diag = kv;
+    }
+  }
 
   void health(const dynamic_fusion_slam::SensorHealth::ConstPtr& msg) {
     std::lock_guard<std::mutex> l(m);
@@ -70,6 +82,7 @@ TEST(FusionSimDropout, HealthAndWeightsReactAndTheEstimateStaysClose) {
   ros::Subscriber hs = nh.subscribe("/sensor_health", 100, &Listener::health, &l);
   ros::Subscriber ws = nh.subscribe("/sensor_weights", 100, &Listener::weights, &l);
   ros::Subscriber os = nh.subscribe("/odometry", 2000, &Listener::odometry, &l);
+  ros::Subscriber ds = nh.subscribe("/diagnostics", 100, &Listener::diagnostics, &l);
   ros::Publisher clock = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   ros::AsyncSpinner spinner(2);
   spinner.start();
@@ -145,6 +158,22 @@ TEST(FusionSimDropout, HealthAndWeightsReactAndTheEstimateStaysClose) {
   }
   EXPECT_LT(min_gap_weight, 0.5) << "the lidar kept its weight through the dropout";
   EXPECT_GT(last_weight, 0.5) << "the lidar did not get its weight back";
+
+  // Latency figures: every LiDAR measurement the fusion processed is counted in total and, split
+  // at its arrival, in the front-end and fusion parts; each part is non-negative and no part's
+  // median exceeds the total's maximum.
+  ASSERT_TRUE(l.fusion_diag.count("latency_samples")) << "no latency figures on /diagnostics";
+  const auto num = [&l](const std::string& k) {
+    return l.fusion_diag.count(k) ? std::stod(l.fusion_diag.at(k)) : -1.0;
+  };
+  EXPECT_GT(num("lidar_latency_samples"), 20.0);  // 6 s at 10 Hz, 1.5 s left out
+  EXPECT_GT(num("latency_fusion_samples"), 20.0);
+  EXPECT_EQ(num("latency_fusion_samples"), num("latency_frontend_samples"));
+  EXPECT_LE(num("latency_fusion_samples"), num("latency_samples"));
+  for (const char* part : {"latency_frontend_", "latency_fusion_"}) {
+    EXPECT_GE(num(std::string(part) + "median_ms"), 0.0) << part;
+    EXPECT_LE(num(std::string(part) + "median_ms"), num("latency_max_ms")) << part;
+  }
 
   // Align the start: the estimate's first pose to the truth at the same time.
   const auto gtAt = [&gt](double t) {
