@@ -62,6 +62,7 @@ SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
       m.quality.degenerate_direction.allFinite() && m.quality.degenerate_direction.norm() > 0.5;
   const Vec3 dir = has_direction ? Vec3(m.quality.degenerate_direction.normalized()) : Vec3::Zero();
   DegenerateRun& run = runs_[m.sensor_id];
+  runs_before_[m.sensor_id] = run;
   const bool steady = flagged && has_direction && run.steps > 0 &&
                       std::abs(dir.dot(run.direction)) >= std::cos(options_.degenerate_direction_tolerance);
   run.steps = flagged && has_direction ? (steady ? run.steps + 1 : 1) : 0;
@@ -114,6 +115,7 @@ void MeasurementChains::close(const std::string& sensor_id, double t_end, bool r
 void MeasurementChains::reset(const std::string& sensor_id) {
   chains_.erase(sensor_id);
   runs_.erase(sensor_id);
+  runs_before_.erase(sensor_id);
 }
 
 bool MeasurementChains::consistent(double d2) const {
@@ -122,9 +124,11 @@ bool MeasurementChains::consistent(double d2) const {
 
 void MeasurementChains::restartWith(const SensorMeasurement& m) {
   chains_.erase(m.sensor_id);
-  const DegenerateRun counted = runs_[m.sensor_id];  // the step was counted by its extend()
+  // The step was counted by its extend(): repeat it from the run as it was before, so the run
+  // and the trust decision see the step once.
+  auto before = runs_before_.find(m.sensor_id);
+  if (before != runs_before_.end()) runs_[m.sensor_id] = before->second;
   extend(m, [](double) { return false; });
-  runs_[m.sensor_id] = counted;
 }
 
 double MeasurementChains::anchor(const std::string& sensor_id) const {

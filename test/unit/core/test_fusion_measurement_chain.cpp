@@ -188,6 +188,31 @@ TEST(MeasurementChain, DegenerateStepsAccumulateTheirVarianceAlongTheDirectionOn
   EXPECT_NEAR(c.anchor("lidar"), 0.6, 1e-12);
 }
 
+TEST(MeasurementChain, ARestartRepeatsTheStepWithoutCountingItTwice) {
+  ChainOptions o;  // degenerate_min_run 2: the 2nd flagged step in a row starts chaining
+  MeasurementChains c(o);
+  c.extend(step(0.0, 0.1, 0.1), kKnown);
+  c.close("lidar", 0.1, false);
+  const auto flagged = [](double t0) {
+    SensorMeasurement m = step(t0, t0 + 0.1, 0.1);
+    m.quality.degeneracy = 0.9;
+    m.quality.degenerate_direction = Vec3::UnitX();
+    return m;
+  };
+  // The first flagged step, whose chain failed its consistency test: restarted with it, it is
+  // still the first of its run, fused alone (the chain restarts at its end), not chained.
+  const SensorMeasurement first = flagged(0.1);
+  c.extend(first, kKnown);
+  c.restartWith(first);
+  c.close("lidar", 0.2, false);
+  EXPECT_EQ(c.anchor("lidar"), 0.2) << "the restart counted the first flagged step twice";
+  // The second one in a row is chained from there.
+  EXPECT_EQ(c.extend(flagged(0.2), kKnown).t_start, 0.2);
+  c.close("lidar", 0.3, false);
+  EXPECT_EQ(c.anchor("lidar"), 0.2);
+  EXPECT_EQ(c.links("lidar"), 1);
+}
+
 TEST(MeasurementChain, OnlyRelativeMapBasedMeasurementsAreChained) {
   MeasurementChains c;
   SensorMeasurement m = step(0.0, 0.1, 0.1);

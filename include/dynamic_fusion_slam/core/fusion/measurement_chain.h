@@ -121,6 +121,8 @@ class MeasurementChains {
   ChainOptions options_;
   std::map<std::string, Chain> chains_;
   std::map<std::string, DegenerateRun> runs_;
+  /// Each sensor's run before its last extend(): restartWith() repeats that step from it.
+  std::map<std::string, DegenerateRun> runs_before_;
 };
 
 }  // namespace core
