@@ -147,6 +147,7 @@ struct Row {
   double median_ms = NAN, p99_ms = NAN, mean_ms = NAN;
   double replay_s = 0.0;
   double solve_ms = NAN, marg_ms = NAN, cov_ms = NAN, iterations = NAN, nodes = NAN;
+  std::vector<eval::RecoveryResult> recovery;  ///< per fault, in the schedule's order
   std::string error;
 };
 
@@ -214,6 +215,7 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
   double sum = 0.0;
   for (const auto& f : rep.faults) {
     ++row.faults;
+    row.recovery.push_back(f.recovery);
     if (f.recovery.ok && f.recovery.recovery_frames >= 0) {
       ++row.recovered;
       sum += f.recovery.recovery_frames;
@@ -398,6 +400,12 @@ int main(int argc, char** argv) {
       std::printf("%-12s %9.3f %9.3f %6d/%-4d %9.1f %9d %9.2f %9.2f %8.1f\n", r.name.c_str(), r.ate,
                   r.tracking, r.recovered, r.faults, r.mean_recovery, r.worst_recovery, r.median_ms,
                   r.p99_ms, r.replay_s);
+      std::printf("%-12s   recovery per fault [frames] (envelope = pre-fault mean + margin [mm]):", "");
+      for (std::size_t i = 0; i < r.recovery.size() && i < faults.size(); ++i) {
+        std::printf(" %.0f-%.0f: %d (%.1f)", faults[i].t0, faults[i].t1, r.recovery[i].recovery_frames,
+                    1e3 * r.recovery[i].envelope);
+      }
+      std::printf("\n");
       std::printf("%-12s   mean per solve: %.2f ms total = solve %.2f + marginalise %.2f + covariance %.2f; %.1f iterations, %.1f nodes\n",
                   "", r.mean_ms, r.solve_ms, r.marg_ms, r.cov_ms, r.iterations, r.nodes);
     }
