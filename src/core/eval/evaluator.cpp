@@ -115,10 +115,17 @@ EvaluationReport evaluate(const Trajectory& gt, const Trajectory& est,
         localDriftSeries(assoc.gt, aligned, options.drift_window_frames);
     const std::vector<double> matched_stamps = stampsOf(assoc.est);
     std::vector<FaultOutcome> outcomes;
-    for (const FaultWindow& w : faults) {
+    // The other faults, widened by the drift window (a frame's drift looks back over it).
+    const double look_back = options.drift_window_frames * rep.frame_period;
+    for (std::size_t i = 0; i < faults.size(); ++i) {
+      const FaultWindow& w = faults[i];
+      std::vector<FaultWindow> others;
+      for (std::size_t j = 0; j < faults.size(); ++j) {
+        if (j != i) others.push_back({faults[j].t0, faults[j].t1 + look_back});
+      }
       FaultReport fr;
       fr.window = w;
-      fr.recovery = recoveryFrames(matched_stamps, drift, w, options.recovery);
+      fr.recovery = recoveryFrames(matched_stamps, drift, w, options.recovery, others);
       if (!fr.recovery.ok) rep.warnings.push_back(fr.recovery.error);
       TrackingOptions wopt = topt;
       wopt.t_begin = w.t0;

@@ -24,7 +24,8 @@ std::string RecoveryOptions::validate() const {
 }
 
 RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vector<double>& errors,
-                              const FaultWindow& fault, const RecoveryOptions& options) {
+                              const FaultWindow& fault, const RecoveryOptions& options,
+                              const std::vector<FaultWindow>& excluded) {
   RecoveryResult r;
   const std::string bad = options.validate();
   if (!bad.empty()) {
@@ -45,13 +46,25 @@ RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vect
       return r;
     }
   }
-  // Pre-fault envelope from the last pre_window_frames finite errors before t0.
+  // Pre-fault envelope from the last pre_window_frames finite errors before t0 outside the
+  // excluded windows.
+  const auto inExcluded = [&excluded](double t) {
+    for (const FaultWindow& w : excluded) {
+      if (t >= w.t0 && t <= w.t1) return true;
+    }
+    return false;
+  };
   std::vector<double> pre;
   const std::size_t first_in_fault = static_cast<std::size_t>(
       std::lower_bound(stamps.begin(), stamps.end(), fault.t0) - stamps.begin());
   const std::size_t window = static_cast<std::size_t>(options.pre_window_frames);
   for (std::size_t i = first_in_fault; i > 0 && pre.size() < window; --i) {
-    if (std::isfinite(errors[i - 1])) pre.push_back(errors[i - 1]);
+    if (!std::isfinite(errors[i - 1])) continue;
+    if (inExcluded(stamps[i - 1])) {
+      ++r.excluded_frames;
+      continue;
+    }
+    pre.push_back(errors[i - 1]);
   }
   r.pre_frames = pre.size();
   if (pre.size() < static_cast<std::size_t>(options.min_pre_frames)) {

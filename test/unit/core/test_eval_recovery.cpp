@@ -105,6 +105,44 @@ TEST(EvalRecovery, PreWindowAndMarginShapeTheEnvelope) {
   EXPECT_EQ(r.recovery_frames, 0);
 }
 
+TEST(EvalRecovery, ExcludedWindowsStayOutOfTheEnvelope) {
+  // An earlier fault at [40, 49] left errors of 20 there; post-fault errors 4.5.
+  Series s = craft(std::vector<double>(12, 4.5));
+  for (int k = 40; k < 50; ++k) s.e[static_cast<std::size_t>(k)] = 20.0;
+  // Taken in: 40 frames alternating 1, 3 and 10 of 20: mean 5.6, variance
+  // (20 * 4.6^2 + 20 * 2.6^2 + 10 * 14.4^2) / 50 = 52.64, envelope 5.6 + 3 * 7.255 = 27.37.
+  RecoveryResult r = recoveryFrames(s.t, s.e, fault(), opts());
+  ASSERT_TRUE(r.ok);
+  EXPECT_NEAR(r.pre_mean, 5.6, 1e-12);
+  EXPECT_NEAR(r.envelope, 5.6 + 3.0 * std::sqrt(52.64), 1e-9);
+  EXPECT_EQ(r.excluded_frames, 0u);
+  // Excluded: the envelope comes from frames 0..39 only (alternating 1, 3: 5), and 4.5 is
+  // inside it; a post-fault 5.5 would not be.
+  FaultWindow earlier;
+  earlier.t0 = 40.0;
+  earlier.t1 = 49.0;
+  r = recoveryFrames(s.t, s.e, fault(), opts(), {earlier});
+  ASSERT_TRUE(r.ok);
+  EXPECT_DOUBLE_EQ(r.pre_mean, 2.0);
+  EXPECT_DOUBLE_EQ(r.envelope, 5.0);
+  EXPECT_EQ(r.pre_frames, 40u);
+  EXPECT_EQ(r.excluded_frames, 10u);
+  EXPECT_EQ(r.recovery_frames, 0);
+  for (std::size_t k = 60; k < s.e.size(); ++k) s.e[k] = 5.5;
+  EXPECT_EQ(recoveryFrames(s.t, s.e, fault(), opts(), {earlier}).recovery_frames, -1);
+  // The window reaches further back for its frames: 10 frames from before the exclusion.
+  RecoveryOptions o = opts();
+  o.pre_window_frames = 10;
+  r = recoveryFrames(s.t, s.e, fault(), o, {earlier});
+  EXPECT_EQ(r.pre_frames, 10u);
+  EXPECT_DOUBLE_EQ(r.envelope, 5.0);
+  // A window after t0 (a later fault) changes nothing.
+  FaultWindow later;
+  later.t0 = 65.0;
+  later.t1 = 66.0;
+  EXPECT_DOUBLE_EQ(recoveryFrames(s.t, s.e, fault(), opts(), {earlier, later}).envelope, 5.0);
+}
+
 TEST(EvalRecovery, BadInput) {
   const Series s = craft(std::vector<double>(12, 2.0));
   FaultWindow early;

@@ -6,7 +6,8 @@
  * Frames: the ground truth and the estimate are T_world_body in their own world frames; the
  * alignment maps the estimate's world into the ground truth's. Stamps in seconds; the estimate
  * is shifted by `association.time_offset` into the ground-truth clock, fault windows are in
- * the ground-truth clock.
+ * the ground-truth clock. The recovery envelope of each fault leaves out the frames inside the
+ * other faults, each widened by the drift window (drift_window_frames * frame_period).
  */
 #pragma once
 
