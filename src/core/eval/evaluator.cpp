@@ -115,17 +115,36 @@ EvaluationReport evaluate(const Trajectory& gt, const Trajectory& est,
         localDriftSeries(assoc.gt, aligned, options.drift_window_frames);
     const std::vector<double> matched_stamps = stampsOf(assoc.est);
     std::vector<FaultOutcome> outcomes;
-    // The other faults, widened by the drift window (a frame's drift looks back over it).
+    // Recoveries in the order of the faults' starts. The reference of a fault leaves out the
+    // other faults, widened by the drift window (a frame's drift looks back over it), and an
+    // earlier fault also until it recovered (every later frame when it never did).
     const double look_back = options.drift_window_frames * rep.frame_period;
-    for (std::size_t i = 0; i < faults.size(); ++i) {
-      const FaultWindow& w = faults[i];
+    std::vector<std::size_t> order(faults.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&faults](std::size_t a, std::size_t b) { return faults[a].t0 < faults[b].t0; });
+    std::vector<RecoveryResult> recoveries(faults.size());
+    std::vector<bool> done(faults.size(), false);
+    for (std::size_t i : order) {
       std::vector<FaultWindow> others;
       for (std::size_t j = 0; j < faults.size(); ++j) {
-        if (j != i) others.push_back({faults[j].t0, faults[j].t1 + look_back});
+        if (j == i) continue;
+        double end = faults[j].t1 + look_back;
+        if (done[j]) {
+          const RecoveryResult& rj = recoveries[j];
+          end = rj.ok && rj.recovery_frames >= 0 ? end + rj.recovery_frames * rep.frame_period
+                                                 : std::numeric_limits<double>::infinity();
+        }
+        others.push_back({faults[j].t0, end});
       }
+      recoveries[i] = recoveryFrames(matched_stamps, drift, faults[i], options.recovery, others);
+      done[i] = true;
+    }
+    for (std::size_t i = 0; i < faults.size(); ++i) {
+      const FaultWindow& w = faults[i];
       FaultReport fr;
       fr.window = w;
-      fr.recovery = recoveryFrames(matched_stamps, drift, w, options.recovery, others);
+      fr.recovery = recoveries[i];
       if (!fr.recovery.ok) rep.warnings.push_back(fr.recovery.error);
       TrackingOptions wopt = topt;
       wopt.t_begin = w.t0;

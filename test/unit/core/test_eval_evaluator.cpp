@@ -117,6 +117,43 @@ TEST(EvalEvaluator, FaultWithDriftRecoversAfterTheDriftWindow) {
   EXPECT_NE(reportToJson(g).find("\"fts\": "), std::string::npos);
 }
 
+TEST(EvalEvaluator, ReferenceOfAFaultLeavesOutAnEarlierFaultThatNeverRecovered) {
+  // Frames k = 0..200 at 20 Hz. Fault A [101.99, 103.01] (frames 40..60): the estimate slides
+  // 0.5 m up, then jitters by 0, 2, 4 cm (period 3 frames) for good, so the 10-frame drift is
+  // 2 or 4 cm from frame 71 on: A never recovers. Fault B [105.99, 107.01] (frames 120..140):
+  // its reference is the frames before A (10..39, drift 0; the first 10 have none), not the
+  // jitter after A, so its envelope is the 1 mm margin and B does not recover either.
+  const Trajectory gt = circle();
+  Trajectory est = gt;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const double kk = static_cast<double>(k);
+    const double z = k <= 60 ? 0.5 * std::min(1.0, std::max(0.0, (kk - 40.0) / 20.0))
+                             : 0.5 + 0.02 * static_cast<double>(k % 3);
+    est[k].pose.translation() += Vec3(0.0, 0.0, z);
+  }
+  FaultWindow a, b;
+  a.t0 = 101.99;
+  a.t1 = 103.01;
+  b.t0 = 105.99;
+  b.t1 = 107.01;
+  EvaluationOptions opt;
+  opt.alignment = AlignmentMode::None;
+  const EvaluationReport r = evaluate(gt, est, {b, a}, nullptr, opt);  // any order
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.faults.size(), 2u);
+  const RecoveryResult& ra = r.faults[1].recovery;
+  const RecoveryResult& rb = r.faults[0].recovery;
+  ASSERT_TRUE(ra.ok) << ra.error;
+  ASSERT_TRUE(rb.ok) << rb.error;
+  EXPECT_EQ(ra.recovery_frames, -1);
+  EXPECT_EQ(ra.pre_frames, 30u);
+  EXPECT_EQ(rb.pre_frames, 30u);
+  EXPECT_NEAR(rb.pre_mean, 0.0, 1e-9);
+  EXPECT_NEAR(rb.envelope, 1e-3, 1e-9);
+  EXPECT_EQ(rb.excluded_frames, 80u);  // frames 40..119
+  EXPECT_EQ(rb.recovery_frames, -1);
+}
+
 TEST(EvalEvaluator, BadInputFailsWithAClearError) {
   const Trajectory gt = circle();
   EXPECT_NE(evaluate(gt, Trajectory(), {}, nullptr).error.find("estimate is empty"),

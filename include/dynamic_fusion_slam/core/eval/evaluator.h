@@ -7,7 +7,8 @@
  * alignment maps the estimate's world into the ground truth's. Stamps in seconds; the estimate
  * is shifted by `association.time_offset` into the ground-truth clock, fault windows are in
  * the ground-truth clock. The recovery envelope of each fault leaves out the frames inside the
- * other faults, each widened by the drift window (drift_window_frames * frame_period).
+ * other faults, each widened by the drift window (drift_window_frames * frame_period), and
+ * those of an earlier fault until it recovered (all later frames when it did not).
  */
 #pragma once
 
