@@ -5,6 +5,9 @@
 #include <cstdint>
 #include <cmath>
 #include <sstream>
+#include <vector>
+
+#include <Eigen/Dense>
 
 namespace dynamic_fusion_slam {
 namespace core {
@@ -12,7 +15,7 @@ namespace visual {
 
 std::string StereoMatcherOptions::validate() const {
   std::ostringstream os;
-  if (!(max_row_error_px > 0.0)) os << "max_row_error_px must be > 0; ";
+  if (row_search_px < 0) os << "row_search_px must be >= 0; ";
   if (!(lr_check_px > 0.0)) os << "lr_check_px must be > 0; ";
   if (!(min_disparity_px > 0.0)) os << "min_disparity_px must be > 0; ";
   if (!(min_parallax_deg >= 0.0)) os << "min_parallax_deg must be >= 0; ";
@@ -30,6 +33,8 @@ std::string StereoMatcherOptions::validate() const {
 
 namespace {
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+/// The sub-pixel refinement may move the ZNCC disparity by at most this [px].
+constexpr double kMaxRefinementStepPx = 1.0;
 }
 
 namespace {
@@ -84,6 +89,89 @@ void scoreRow(const cv::Mat& img, const std::vector<float>& t, double tnorm, int
   }
 }
 
+/// Sub-pixel disparity of the feature (x, y): Lucas-Kanade of the horizontal shift on a
+/// slanted plane with gain and offset. The (2h+1)^2 left patch is sampled bilinearly centred
+/// on the sub-pixel feature itself (not on its rounded pixel) and fitted by
+///   R(x + c - d(c, r), y + r) = a L(x + c, y + r) + b,   d(c, r) = d + sx c + sy r,
+/// the right image sampled with the same row fraction. The planar disparity (floor, ceiling,
+/// near walls seen at a grazing angle) makes d the centre's disparity whatever the weight of
+/// the texture over the patch: with a constant d (fronto-parallel patch, like the ZNCC
+/// search), the perspective-compressed far half of a floor patch, richer in gradient, pulled
+/// its disparity low (-0.1 px on indoor_hall's floor, test_visual_stereo_depth_bias). A weak
+/// prior holds the slant on faint texture. Gauss-Newton from *d; false when it does not
+/// converge (last step >= 0.05 px), ends more than max_step from the start or leaves the image.
+bool refineDisparity(const cv::Mat& L, const cv::Mat& R, double x, double y, int h, double max_step,
+                     double* d) {
+  const int bs = 2 * h + 1;
+  const int y0 = static_cast<int>(std::floor(y));
+  const float fy = static_cast<float>(y - y0);
+  const int xl0 = static_cast<int>(std::floor(x));
+  const float fxl = static_cast<float>(x - xl0);
+  if (y0 - h < 0 || y0 + h + 1 >= L.rows || xl0 - h < 0 || xl0 + h + 1 >= L.cols) return false;
+  const std::size_t n = static_cast<std::size_t>(bs * bs);
+  std::vector<float> T(n);  // zero-mean left patch
+  double tm = 0.0;
+  for (int r = 0; r < bs; ++r) {
+    const std::uint8_t* la = L.ptr<std::uint8_t>(y0 - h + r) + (xl0 - h);
+    const std::uint8_t* lb = L.ptr<std::uint8_t>(y0 - h + r + 1) + (xl0 - h);
+    for (int c = 0; c < bs; ++c) {
+      const float top = la[c] + fxl * (la[c + 1] - la[c]);
+      const float bot = lb[c] + fxl * (lb[c + 1] - lb[c]);
+      tm += T[static_cast<std::size_t>(r * bs + c)] = top + fy * (bot - top);
+    }
+  }
+  tm /= static_cast<double>(n);
+  for (float& t : T) t -= static_cast<float>(tm);
+  double dd = *d, sx = 0.0, sy = 0.0;
+  constexpr int kIterations = 10;
+  for (int it = 0; it < kIterations; ++it) {
+    // Linearised in the increments: R(xr) = gx (delta_d + delta_sx c + delta_sy r) + a T + b,
+    // a linear least-squares problem in (delta_d, a, b, delta_sx, delta_sy).
+    double A[5][5] = {}, g[5] = {};
+    for (int r = 0; r < bs; ++r) {
+      const std::uint8_t* ra = R.ptr<std::uint8_t>(y0 - h + r);
+      const std::uint8_t* rb = R.ptr<std::uint8_t>(y0 - h + r + 1);
+      for (int c = 0; c < bs; ++c) {
+        const double xr = x + (c - h) - (dd + sx * (c - h) + sy * (r - h));
+        const int x0 = static_cast<int>(std::floor(xr));
+        if (x0 < 1 || x0 + 2 >= R.cols) return false;
+        const float fx = static_cast<float>(xr - x0);
+        float m[4];  // the two rows mixed at columns x0 - 1 .. x0 + 2
+        for (int k = 0; k < 4; ++k) m[k] = ra[x0 - 1 + k] + fy * (rb[x0 - 1 + k] - ra[x0 - 1 + k]);
+        const float v = m[1] + fx * (m[2] - m[1]);
+        const float gx = 0.5f * ((m[2] + fx * (m[3] - m[2])) - (m[0] + fx * (m[1] - m[0])));
+        const double j[5] = {gx, T[static_cast<std::size_t>(r * bs + c)], 1.0, gx * (c - h), gx * (r - h)};
+        for (int a = 0; a < 5; ++a) {
+          g[a] += j[a] * v;
+          for (int b = a; b < 5; ++b) A[a][b] += j[a] * j[b];
+        }
+      }
+    }
+    Eigen::Matrix<double, 5, 5> M;
+    Eigen::Matrix<double, 5, 1> rhs;
+    for (int a = 0; a < 5; ++a) {
+      rhs(a) = g[a];
+      for (int b = a; b < 5; ++b) M(a, b) = M(b, a) = A[a][b];
+    }
+    const double prior = 1e-2 * A[0][0] / (h * h + 1);
+    M(3, 3) += prior;
+    M(4, 4) += prior;
+    const Eigen::Matrix<double, 5, 1> sol = M.ldlt().solve(rhs);
+    if (!sol.allFinite() || !(sol(1) > 0.0)) return false;  // no fit, or a negative gain
+    const double delta = std::max(-1.0, std::min(1.0, sol(0)));
+    dd += delta;
+    sx = std::max(-0.5, std::min(0.5, sx + sol(3)));
+    sy = std::max(-0.5, std::min(0.5, sy + sol(4)));
+    if (std::abs(dd - *d) > max_step) return false;
+    // Converged; or, on the last iteration, still moving but by little (faint texture).
+    if (std::abs(delta) < 5e-3 || (it == kIterations - 1 && std::abs(delta) < 0.05)) {
+      *d = dd;
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& Rimg,
@@ -95,16 +183,19 @@ std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& R
       L.type() != CV_8UC1 || Rimg.type() != CV_8UC1 || !(baseline_m > 0.0))
     return out;
   // Row search: zero-mean normalised cross-correlation (robust to the gain difference of the
-  // two cameras) of the left patch along the same right row, +-1 row for rectification error;
-  // sub-pixel by a parabola through the scores; then the best right patch is searched back
-  // along the left row over the same disparities (left-right consistency).
+  // two cameras) of the left patch at the feature's rounded pixel along the same right row
+  // (+-row_search_px rows for a rectification error); the best right patch is searched back
+  // along the left row over the same disparities (left-right consistency); sub-pixel by the
+  // slanted Lucas-Kanade at the feature's own position (or a parabola through the scores).
+  // The point is back-projected at the feature's position with that disparity.
   const int h = options_.block_size / 2;
   const double min_par = options_.min_parallax_deg * kDegToRad;
   std::vector<float> tl, tr, sc, best_row, back;
   for (std::size_t i = 0; i < left_pts.size(); ++i) {
     const int u = static_cast<int>(std::lround(left_pts[i].x));
     const int v = static_cast<int>(std::lround(left_pts[i].y));
-    if (u - h < 0 || v - h - 1 < 0 || u + h >= L.cols || v + h + 1 >= L.rows) continue;
+    const int rows = options_.row_search_px;
+    if (u - h < 0 || v - h - rows < 0 || u + h >= L.cols || v + h + rows >= L.rows) continue;
     int dmin = 0, dmax = std::min(options_.search_range_px, u - h);
     const float g = i < disparity_guess.size() ? disparity_guess[i] : 0.f;
     if (g > 0.f && std::isfinite(g)) {
@@ -116,7 +207,7 @@ std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& R
     if (tnorm < 1e-6) continue;
     float best = -2.f;
     int best_d = 0, best_dy = 0;
-    for (int dy = -1; dy <= 1; ++dy) {
+    for (int dy = -options_.row_search_px; dy <= options_.row_search_px; ++dy) {
       scoreRow(Rimg, tl, tnorm, h, v + dy, u - dmax, u - dmin, &sc);
       for (std::size_t k = 0; k < sc.size(); ++k)
         if (sc[k] > best) {
@@ -127,7 +218,6 @@ std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& R
         }
     }
     if (!(best >= options_.min_block_score)) continue;
-    if (std::abs(best_dy) > options_.max_row_error_px) continue;
     double sub = 0.0;  // in disparity
     const int k = dmax - best_d;
     if (k > 0 && k + 1 < static_cast<int>(best_row.size())) {
@@ -147,11 +237,15 @@ std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& R
     const auto it = std::max_element(back.begin(), back.end());
     const int u_back = ur + dmin + static_cast<int>(it - back.begin());
     if (std::abs(u_back - u) > std::max(1.0, options_.lr_check_px)) continue;
-    const double disp = best_d + sub;
+    double disp = best_d + sub;
+    if (options_.subpixel_lk &&
+        !refineDisparity(L, Rimg, left_pts[i].x, left_pts[i].y, h, kMaxRefinementStepPx, &disp))
+      continue;
     if (disp < options_.min_disparity_px) continue;
     const double z = K.fx * baseline_m / disp;
     if (z < options_.min_depth_m || z > options_.max_depth_m) continue;
-    const Vec3 p = K.backProject(left_pts[i].x, left_pts[i].y + 0.5 * best_dy, z);
+    // At the feature's own (sub-pixel) position: the refined disparity belongs to it.
+    const Vec3 p = K.backProject(left_pts[i].x, left_pts[i].y, z);
     // Parallax: angle between the rays from both camera centres to the point.
     const Vec3 pr = p - Vec3(baseline_m, 0.0, 0.0);
     const double cosang = p.dot(pr) / (p.norm() * pr.norm());

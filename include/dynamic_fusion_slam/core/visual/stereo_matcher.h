@@ -1,8 +1,9 @@
 /**
  * @file stereo_matcher.h
  * @brief Depth for features: normalised cross-correlation search along the epipolar line (the
- * same row +-1) of a rectified pair with sub-pixel refinement and a left-right check,
- * triangulation with parallax and depth-range checks; or the depth image of an RGB-D camera.
+ * same row) of a rectified pair with a left-right check, sub-pixel disparity by a Lucas-Kanade
+ * on a slanted plane at the feature's own sub-pixel position, triangulation with parallax and
+ * depth-range checks; or the depth image of an RGB-D camera.
  *
  * 3D points are in the rectified left (or RGB-D) camera frame, metres.
  */
@@ -26,7 +27,13 @@ struct StereoMatcherOptions {
   int search_range_px = 96;       ///< disparities searched along the row: [0, search_range_px]
   int guess_radius_px = 4;        ///< with a disparity guess: [guess - r, guess + r] searched
   double min_block_score = 0.7;   ///< minimum normalised cross-correlation of the row search
-  double max_row_error_px = 1.5;  ///< |v_right - v_left| allowed on the rectified pair [px]
+  /// Rows searched either side of the feature's row (rectification error) [px]. 0 on a well
+  /// rectified pair: with +-1 the matcher took neighbouring rows along oblique edges (the
+  /// corridor's wall-floor lines, 45 % of those features) at a disparity off by the edge slope.
+  int row_search_px = 0;
+  /// Sub-pixel disparity by Lucas-Kanade on a slanted plane at the feature's sub-pixel position
+  /// (true), or by a parabola through the ZNCC scores at its rounded pixel (false).
+  bool subpixel_lk = true;
   double lr_check_px = 1.0;       ///< the right patch searched back must land within this [px]
   double min_disparity_px = 1.0;  ///< below this, depth is too uncertain [px]
   double min_parallax_deg = 0.3;  ///< baseline angle seen from the point [deg]
