@@ -238,9 +238,11 @@ std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& R
     const int u_back = ur + dmin + static_cast<int>(it - back.begin());
     if (std::abs(u_back - u) > std::max(1.0, options_.lr_check_px)) continue;
     double disp = best_d + sub;
-    if (options_.subpixel_lk &&
-        !refineDisparity(L, Rimg, left_pts[i].x, left_pts[i].y, h, kMaxRefinementStepPx, &disp))
-      continue;
+    // Where the refinement fails (faint texture), the parabola's disparity is kept.
+    if (options_.subpixel_lk) {
+      double refined = disp;
+      if (refineDisparity(L, Rimg, left_pts[i].x, left_pts[i].y, h, kMaxRefinementStepPx, &refined)) disp = refined;
+    }
     if (disp < options_.min_disparity_px) continue;
     const double z = K.fx * baseline_m / disp;
     if (z < options_.min_depth_m || z > options_.max_depth_m) continue;
