@@ -8,19 +8,25 @@
 // estimate's own covariance (the variance scales of VisualOdometryOptions undone).
 // indoor_hall calibrates VisualOdometryOptions::covariance_scale_translation / _rotation; corridor
 // (another world: long walls with posters) checks it on data it was not fitted to. Also printed:
-// the keyframe count and reasons, landmarks per keyframe, and the composed steps' drift.
+// the keyframe count and reasons, landmarks per keyframe, the composed steps' drift and the
+// per-step mean rotation error (a bias) with its standard error (steps taken as independent).
 //
-// Corridor drift (measured with this stream, 20 s, composed steps against the truth):
-// indoor_hall 0.59 % / 0.35 deg over 19 m with 41 keyframes; corridor 0.51 % / 1.55 deg over
-// 20 m with 233 keyframes (221 for "few landmarks": its keyframes hold ~46 landmarks against
-// min_landmarks 40). The rotation drift is mostly roll and pitch (-0.9, +1.2 deg), a per-step
-// mean error of -0.0024 / +0.0025 deg (indoor_hall: -0.0005 / -0.0001), i.e. a bias, not a
-// random walk. Neither fewer keyframes (min_landmarks 20: 99 keyframes, 1.83 deg) nor more
-// features (max_per_cell 8: 1.41 deg; fast_threshold 6: 1.57 deg) nor looser stereo matches
-// (min_block_score 0.5: 1.72 deg) remove it, but the stereo block size moves it (7 px: 3.0 deg
-// with the roll sign flipped, 15 px: 2.1 deg, 11 px best): the bias comes from the landmark
-// depths, likely the fronto-parallel correlation window on the near, strongly slanted walls
-// and floor. Not fixed yet.
+// Drift (measured with this stream run for 20 s, composed steps against the truth):
+// before the stereo matcher's fix (ZNCC at the feature's rounded pixel, +-1 row, parabola
+// sub-pixel, point shifted by half the row offset): indoor_hall 0.59 % / 0.35 deg over 19 m
+// with 41 keyframes; corridor 0.51 % / 1.55 deg over 20 m with 233 keyframes (~46 landmarks
+// against min_landmarks 40), per-step mean roll / pitch error -0.0024 / +0.0025 deg
+// (indoor_hall -0.0005 / -0.0001). After it (same row, slanted Lucas-Kanade at the sub-pixel
+// feature; test_visual_stereo_depth_bias): indoor_hall 0.34 % / 0.27 deg (roll / pitch
+// -0.0004 / +0.0000, standard error 0.0002 / 0.0005); corridor 0.92 % / 0.76 deg with 251
+// keyframes (-0.0013 / +0.0011, standard error 0.0012 / 0.0013: no longer a significant
+// bias). The 10 s runs of these tests: indoor_hall 0.42 % / 0.37 deg -> 0.72 % / 0.45 deg,
+// corridor 0.20 % / 1.13 deg -> 0.86 % / 0.58 deg: the corridor's translation drift got worse.
+// With the exact rendered depth for the landmarks the old matcher accepted, corridor drifted
+// 0.50 % / 0.59 deg (roll / pitch -0.0011 / +0.0004): what perfect stereo depth would give;
+// dropping only the matches off by more than 1 px (40 % of the shiny floor's) left too few
+// landmarks (35 per keyframe) and drifted 1.8 % / 0.9-1.2 deg. Earlier block-size figures (old
+// matcher): 7 px 3.0 deg with the roll sign flipped, 15 px 2.1 deg, 11 px best.
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
@@ -85,6 +91,8 @@ struct Consistency {
   double nees_kf = 0, nees_other = 0;  ///< mean NEES/dof of steps from / not from a keyframe
   int n_kf = 0;
   Vec6 nees_axis = Vec6::Zero();
+  Vec6 mean_error = Vec6::Zero();  ///< per-step mean error (m, rad), body frame: a bias
+  Vec6 mean_error_se = Vec6::Zero();  ///< its standard error (independent steps assumed)
 };
 
 Consistency run(const std::string& scenario, double duration, const v::VisualOdometryOptions& vopt) {
@@ -142,7 +150,10 @@ Consistency run(const std::string& scenario, double duration, const v::VisualOdo
     const Mat6 raw = ki.asDiagonal() * m.covariance * ki.asDiagonal();
     nees_raw.push_back(e.dot(raw.ldlt().solve(e)) / 6.0);
     for (int i = 0; i < 6; ++i) c.nees_axis(i) += e(i) * e(i) / m.covariance(i, i);
+    c.mean_error += e / c.n;
+    c.mean_error_se += e.cwiseAbs2() / c.n;
   }
+  c.mean_error_se = ((c.mean_error_se - c.mean_error.cwiseAbs2()).cwiseMax(0.0) / c.n).cwiseSqrt();
   c.median_trans = median(et);
   c.rms_trans = std::sqrt(sq_t / c.n);
   c.rms_rot_deg = std::sqrt(sq_r / c.n) * 180.0 / M_PI;
@@ -161,13 +172,16 @@ Consistency run(const std::string& scenario, double duration, const v::VisualOdo
               "  NEES/dof stated: mean %.2f, median %.2f (steps from a keyframe %.2f, others %.2f); "
               "per axis x %.2f y %.2f z %.2f rx %.2f ry %.2f rz %.2f\n"
               "  NEES/dof of the motion estimate's covariance alone: mean %.2f, median %.2f\n"
-              "  composed steps: %.2f m, drift %.2f %% of the distance, %.2f deg\n",
+              "  composed steps: %.2f m, drift %.2f %% of the distance, %.2f deg; per-step mean error "
+              "roll %+.4f pitch %+.4f yaw %+.4f deg (standard error %.4f %.4f %.4f)\n",
               scenario.c_str(), duration, c.frames, c.n, c.n_kf, c.keyframes, c.median_trans,
               c.rms_trans, c.rms_rot_deg, c.stated_sigma, c.stated_rot_deg, vopt.covariance_scale_translation,
               vopt.covariance_scale_rotation, c.nees,
               c.nees_median, c.nees_kf, c.nees_other, c.nees_axis(0), c.nees_axis(1),
               c.nees_axis(2), c.nees_axis(3), c.nees_axis(4), c.nees_axis(5), c.nees_raw,
-              c.nees_raw_median, c.dist, c.drift_pct, c.drift_deg);
+              c.nees_raw_median, c.dist, c.drift_pct, c.drift_deg, c.mean_error(3) * 180.0 / M_PI,
+              c.mean_error(4) * 180.0 / M_PI, c.mean_error(5) * 180.0 / M_PI, c.mean_error_se(3) * 180.0 / M_PI,
+              c.mean_error_se(4) * 180.0 / M_PI, c.mean_error_se(5) * 180.0 / M_PI);
   return c;
 }
 

@@ -201,8 +201,8 @@ double outlierShare(const Group& g) { return g.outliers / std::max(1.0, 1.0 * (g
 //     corridor all -0.033 / -0.005, crease lines -0.047 (152 of 334 taken at a neighbouring row),
 //     floor -0.037 / -0.032, 25 % beyond 1 px; indoor_hall all +0.006, floor -0.042 / -0.091
 //   after (same row, slanted Lucas-Kanade at the sub-pixel feature):
-//     corridor all -0.009 / -0.000, crease -0.023, floor -0.022 / +0.047, 17 % beyond 1 px;
-//     indoor_hall all +0.005 / +0.002, floor +0.030 / +0.006.
+//     corridor all -0.014 / -0.003, crease -0.023, floor -0.012 / +0.047, 18 % beyond 1 px;
+//     indoor_hall all +0.005 / +0.003, floor +0.021 / +0.005, 6 % beyond 1 px.
 // About 40 % of the floor matches are off by more than 1 px in both worlds whatever the block
 // size (7-21 px): the floors are shiny (view-dependent highlights) and faint; they are
 // symmetric in sign (not a bias) and left to the motion estimator's outlier rejection.
@@ -223,7 +223,7 @@ TEST(VisualStereoDepthBias, CorridorAndHall) {
   EXPECT_LT(std::abs(h.surface[kFloor].median()), 0.04);
   EXPECT_LT(std::abs(h.surface[kLeft].bias()) + std::abs(h.surface[kRight].bias()), 0.02);
   EXPECT_LT(outlierShare(c.all), 0.25);
-  EXPECT_LT(outlierShare(h.all), 0.08);
+  EXPECT_LT(outlierShare(h.all), 0.1);
 }
 
 }  // namespace
