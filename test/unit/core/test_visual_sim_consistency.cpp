@@ -19,8 +19,13 @@
 // (indoor_hall -0.0005 / -0.0001). After it (same row, slanted Lucas-Kanade at the sub-pixel
 // feature; test_visual_stereo_depth_bias): indoor_hall 0.34 % / 0.27 deg (roll / pitch
 // -0.0004 / +0.0000, standard error 0.0002 / 0.0005); corridor 0.92 % / 0.76 deg with 251
-// keyframes (-0.0013 / +0.0011, standard error 0.0012 / 0.0013: no longer a significant
-// bias). The 10 s runs of these tests: indoor_hall 0.42 % / 0.37 deg -> 0.72 % / 0.45 deg,
+// keyframes (-0.0013 / +0.0011, standard error 0.0012 / 0.0013). That seed is lucky: with
+// scenario seeds 101 / 202 corridor drifts 2.46 % / 1.72 deg and 1.91 % / 2.18 deg after the fix
+// (1.57 % / 1.73 deg and 2.01 % / 1.94 deg with row_search_px 1 and the parabola), its
+// per-step pitch error +0.0045 / +0.0045 deg (+0.0037 / +0.0042 before; standard error
+// 0.0011-0.0013), and still +0.0026 / +0.0042 with the exact rendered depth for the
+// landmarks: the pitch bias that remains does not come from the stereo depth (the tracker or
+// the motion estimate, not investigated yet). The 10 s runs of these tests: indoor_hall 0.42 % / 0.37 deg -> 0.72 % / 0.45 deg,
 // corridor 0.20 % / 1.13 deg -> 0.86 % / 0.58 deg: the corridor's translation drift got worse.
 // With the exact rendered depth for the landmarks the old matcher accepted, corridor drifted
 // 0.50 % / 0.59 deg (roll / pitch -0.0011 / +0.0004): what perfect stereo depth would give;
