@@ -241,7 +241,8 @@ std::vector<DepthResult> StereoMatcher::match(const cv::Mat& L, const cv::Mat& R
     // Where the refinement fails (faint texture), the parabola's disparity is kept.
     if (options_.subpixel_lk) {
       double refined = disp;
-      if (refineDisparity(L, Rimg, left_pts[i].x, left_pts[i].y, h, kMaxRefinementStepPx, &refined)) disp = refined;
+      if (refineDisparity(L, Rimg, left_pts[i].x, left_pts[i].y, h, kMaxRefinementStepPx, &refined))
+        disp = refined;
     }
     if (disp < options_.min_disparity_px) continue;
     const double z = K.fx * baseline_m / disp;
