@@ -36,6 +36,7 @@
 #include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "test_step_error.h"
+#include "test_stereo_scenario.h"
 
 #include <gtest/gtest.h>
 
@@ -101,13 +102,7 @@ struct Consistency {
 };
 
 Consistency run(const std::string& scenario, double duration, const v::VisualOdometryOptions& vopt) {
-  ScenarioOptions so = loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/" + scenario + ".yaml");
-  so.duration = duration;
-  so.camera.mode = CameraMode::Stereo;
-  so.lidar.enabled = false;
-  so.wheel.enabled = false;
-  so.faults.clear();
-  Simulator simulator(so);
+  Simulator simulator(dynamic_fusion_slam::test::stereoOnlyScenario(scenario, duration));
   std::string why;
   auto vo = makeSimVisualOdometry(simulator.rig(), false, vopt, &why);
   EXPECT_TRUE(vo) << why;

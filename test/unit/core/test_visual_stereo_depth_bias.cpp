@@ -10,6 +10,7 @@
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/visual/feature_tracker.h"
 #include "dynamic_fusion_slam/core/visual/stereo_matcher.h"
+#include "test_stereo_scenario.h"
 
 #include <gtest/gtest.h>
 
@@ -170,13 +171,7 @@ class BiasSink : public SimSink {
 };
 
 DepthBias measure(const std::string& scenario, double duration, const v::StereoMatcherOptions& options) {
-  ScenarioOptions so = loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/" + scenario + ".yaml");
-  so.duration = duration;
-  so.camera.mode = CameraMode::Stereo;
-  so.lidar.enabled = false;
-  so.wheel.enabled = false;
-  so.faults.clear();
-  Simulator simulator(so);
+  Simulator simulator(dynamic_fusion_slam::test::stereoOnlyScenario(scenario, duration));
   BiasSink sink(simulator, options);
   simulator.run(sink);
   const DepthBias& b = sink.stats;

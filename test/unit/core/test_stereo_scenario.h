@@ -1,0 +1,25 @@
+// Shared by the stereo front-end's simulator tests: a scenario of the repository with the
+// stereo camera only (LiDAR and wheels off) and without its faults.
+#pragma once
+
+#include "dynamic_fusion_slam/core/sim/scenario.h"
+
+#include <string>
+
+namespace dynamic_fusion_slam {
+namespace test {
+
+/// scenarios/<name>.yaml for @p duration seconds: stereo camera, no LiDAR, no wheels, no faults.
+inline core::sim::ScenarioOptions stereoOnlyScenario(const std::string& name, double duration) {
+  core::sim::ScenarioOptions so =
+      core::sim::loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+  so.duration = duration;
+  so.camera.mode = core::sim::CameraMode::Stereo;
+  so.lidar.enabled = false;
+  so.wheel.enabled = false;
+  so.faults.clear();
+  return so;
+}
+
+}  // namespace test
+}  // namespace dynamic_fusion_slam
