@@ -25,8 +25,9 @@
 // per-step pitch error +0.0045 / +0.0045 deg (+0.0037 / +0.0042 before; standard error
 // 0.0011-0.0013), and still +0.0026 / +0.0042 with the exact rendered depth for the
 // landmarks: the pitch bias that remains does not come from the stereo depth (the tracker or
-// the motion estimate, not investigated yet). The 10 s runs of these tests: indoor_hall 0.42 % / 0.37 deg -> 0.72 % / 0.45 deg,
-// corridor 0.20 % / 1.13 deg -> 0.86 % / 0.58 deg: the corridor's translation drift got worse.
+// the motion estimate, not investigated yet). The 10 s runs of these tests: indoor_hall
+// 0.42 % / 0.37 deg -> 0.72 % / 0.45 deg, corridor 0.20 % / 1.13 deg -> 0.86 % / 0.58 deg: the
+// corridor's translation drift got worse.
 // With the exact rendered depth for the landmarks the old matcher accepted, corridor drifted
 // 0.50 % / 0.59 deg (roll / pitch -0.0011 / +0.0004): what perfect stereo depth would give;
 // dropping only the matches off by more than 1 px (40 % of the shiny floor's) left too few

@@ -1,6 +1,7 @@
 // Signed depth error of the stereo matcher on the simulator's stereo frames against the rendered
-// (exact) depth, split by surface and by the fractional part of the true disparity: the bias
-// the stereo odometry's roll/pitch drift on corridor came from (test_visual_sim_consistency).
+// (exact) depth, split by surface and by the fractional part of the true disparity: written as
+// the suspected source of the stereo odometry's roll/pitch drift on corridor; most of that drift
+// turned out not to come from the depths (test_visual_sim_consistency).
 // Features are those of the front-end: FAST, tracked by KLT at the camera rate (sub-pixel
 // positions), topped up and matched every 5th frame as at a keyframe. The truth at a sub-pixel
 // position is the bilinear interpolation of the inverse depth (exact on a planar face); pixels
