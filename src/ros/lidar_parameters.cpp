@@ -79,6 +79,7 @@ void applyLidarConfig(const dynamic_fusion_slam::LidarConfig& c,
   o.deskew = c.deskew;
   o.min_points = c.min_points;
   o.min_features = c.min_features;
+  o.reject_frozen = c.reject_frozen;
   o.max_time_gap = c.max_time_gap;
   o.features.half_window = c.half_window;
   o.features.sectors_per_ring = c.sectors_per_ring;

@@ -140,6 +140,14 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
     if (sweep.stamp == last_stamp_) return invalid(r, "duplicate sweep stamp");
     if (sweep.stamp < last_stamp_) return invalid(r, "non-monotonic sweep stamp (older than the previous)");
   }
+  if (opt_.reject_frozen) {
+    const std::uint64_t h = sweepHash(sweep);
+    if (have_hash_ && h == last_hash_ && !sweep.points.empty()) {
+      return invalid(r, "frozen sweep (points identical to the previous sweep's)");
+    }
+    have_hash_ = true;
+    last_hash_ = h;
+  }
 
   // --- preprocessing ----------------------------------------------------------------------
   OrganizedScan scan;

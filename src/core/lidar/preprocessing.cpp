@@ -44,6 +44,23 @@ int ringFromElevation(double x, double y, double z, const PreprocessOptions& opt
   return static_cast<int>(r);
 }
 
+std::uint64_t sweepHash(const LidarSweep& sweep) {
+  std::uint64_t h = 1469598103934665603ULL;
+  constexpr std::uint64_t kPrime = 1099511628211ULL;
+  const auto mix = [&h](const void* data, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * kPrime;
+  };
+  for (const LidarPoint& p : sweep.points) {
+    const float f[5] = {p.x, p.y, p.z, p.intensity, p.time};
+    mix(f, sizeof(f));
+    mix(&p.ring, sizeof(p.ring));
+  }
+  const std::uint64_t n = sweep.points.size();
+  mix(&n, sizeof(n));
+  return h;
+}
+
 bool organizeSweep(const LidarSweep& sweep, const PreprocessOptions& opt, OrganizedScan* out,
                    PreprocessStats* stats, std::string* reason) {
   PreprocessStats st;

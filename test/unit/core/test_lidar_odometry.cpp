@@ -103,6 +103,38 @@ TEST_F(Fixture, DuplicateAndNonMonotonicStamps) {
   EXPECT_NEAR(r.measurement.t_start, good0.stamp + 0.1 * 1799 / 1800, 1e-6);
 }
 
+TEST_F(Fixture, FrozenSweepDropped) {
+  // A frozen driver republishes its last sweep with a new stamp: registered, it would report
+  // "no motion" as confidently as a good registration.
+  LidarSweep frozen = good0;
+  frozen.stamp = good0.stamp + 0.1;
+  LidarResult r = odo->process(frozen);
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.reason.find("frozen"), std::string::npos) << r.reason;
+  frozen.stamp += 0.1;
+  EXPECT_FALSE(odo->process(frozen).valid);  // still frozen
+  expectUntouched();
+  // One point different is a new sweep; the next good sweep works and reports the dropouts.
+  LidarSweep moved = good1;
+  moved.stamp = good0.stamp + 0.3;
+  r = odo->process(moved);
+  ASSERT_TRUE(r.valid) << r.reason;
+  EXPECT_EQ(r.measurement.quality.dropout_count, 2);
+  EXPECT_NEAR(r.measurement.pose.translation().x(), 0.2, 0.01);
+  LidarSweep nudged = moved;
+  nudged.stamp += 0.1;
+  nudged.points[0].x += 1e-3f;
+  EXPECT_NE(sweepHash(nudged), sweepHash(moved));
+  EXPECT_TRUE(odo->process(nudged).valid);
+  // Off: the identical sweep is registered as any other.
+  LidarOdometryOptions off = opt;
+  off.reject_frozen = false;
+  LidarOdometry plain(off);
+  ASSERT_TRUE(plain.process(good0).map_initialised);
+  frozen.stamp = good0.stamp + 0.1;
+  EXPECT_TRUE(plain.process(frozen).valid);
+}
+
 TEST_F(Fixture, MissingRingAndTimeFieldsUseFallbacks) {
   LidarSweep s = good1;
   s.has_ring = false;

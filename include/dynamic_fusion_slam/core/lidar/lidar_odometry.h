@@ -36,6 +36,10 @@ struct LidarOdometryOptions {
   Mat3 R_lidar_imu = Mat3::Identity();  ///< rotation IMU frame -> LiDAR frame (for the gyro)
   int min_points = 100;                 ///< fewer valid points: sweep dropped
   int min_features = 30;                ///< fewer planar features: sweep dropped
+  /// A sweep whose points are identical to the previous sweep's (sweepHash; a frozen driver
+  /// republishing its last sweep with a new stamp) is dropped: registered, it would report
+  /// "no motion since the last sweep" with the confidence of a good registration.
+  bool reject_frozen = true;
   double max_correction_translation = 2.0;  ///< [m] solution this far from the guess: rejected
   double max_correction_rotation_deg = 30.0;  ///< [deg]
   double max_time_gap = 1.0;            ///< [s] longer gap: constant-velocity guess reset to 0
@@ -132,6 +136,8 @@ class LidarOdometry {
   double last_dt_ = 0.0;
   double last_inlier_ratio_ = -1.0;     ///< of the previous registered sweep (-1: none)
   int dropouts_ = 0;
+  bool have_hash_ = false;
+  std::uint64_t last_hash_ = 0;         ///< sweepHash of the last sweep that was not frozen
   bool have_accel_mean_ = false;
   Vec3 accel_mean_ = Vec3::Zero();      ///< running mean of the specific force, LiDAR frame [m/s^2]
   // The first sweep is mapped before its translation is known; it is kept raw (with the IMU

@@ -9,6 +9,8 @@
  */
 #pragma once
 
+#include <cstdint>
+
 #include "dynamic_fusion_slam/core/lidar/lidar_types.h"
 
 #include <string>
@@ -46,6 +48,10 @@ struct PreprocessStats {
 /// Ring index of a point from its elevation, or -1 when it is outside the FOV by more than
 /// half a ring spacing. Assumes evenly spaced lasers between the FOV limits.
 int ringFromElevation(double x, double y, double z, const PreprocessOptions& opt);
+
+/// FNV-1a hash of a sweep's point data (every field of every point, in order; not the stamp):
+/// equal for a sweep a frozen driver republished with a new stamp.
+std::uint64_t sweepHash(const LidarSweep& sweep);
 
 /**
  * Checks, filters and organises @p sweep into rings sorted by time. Per-point times that are
