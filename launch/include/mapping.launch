@@ -13,6 +13,9 @@
   <arg name="save_prefix" default="/tmp/dfs_map"/>
   <arg name="octomap_resolution" default="0.15"/>
   <arg name="max_range" default="30.0"/>
+  <!-- true: one OctoMap tree pass per sweep over its unique voxels (same map as octomap's
+       insertPointCloud, ~1/4 of its CPU); false: octomap's insertPointCloud (the reference) -->
+  <arg name="octomap_batch_insertion" default="true"/>
   <arg name="floor_z" default="0.0"/>              <!-- floor height in the map frame [m] -->
   <arg name="deskew" default="true"/>
   <node pkg="nodelet" type="nodelet" name="mapping"
@@ -25,6 +28,7 @@
     <param name="deskew" value="$(arg deskew)"/>
     <param name="octomap/resolution" value="$(arg octomap_resolution)"/>
     <param name="octomap/max_range" value="$(arg max_range)"/>
+    <param name="octomap/batch_insertion" value="$(arg octomap_batch_insertion)"/>
     <param name="points/max_range" value="$(arg max_range)"/>
     <param name="grid/floor_z" value="$(arg floor_z)"/>
   </node>

@@ -63,6 +63,7 @@ std::string loadMapOptions(const ros::NodeHandle& pnh, MapNodeletOptions& o) {
   pnh.param("octomap/clamping_max", oc.clamping_max, oc.clamping_max);
   pnh.param("octomap/occupancy_threshold", oc.occupancy_threshold, oc.occupancy_threshold);
   pnh.param("octomap/discretize", oc.discretize, oc.discretize);
+  pnh.param("octomap/batch_insertion", oc.batch_insertion, oc.batch_insertion);
   pnh.param("octomap/lazy_eval", oc.lazy_eval, oc.lazy_eval);
   pnh.param("octomap/height_filter", oc.height_filter, oc.height_filter);
   pnh.param("octomap/min_z", oc.min_z, oc.min_z);

@@ -1,5 +1,8 @@
 #include "dynamic_fusion_slam/core/mapping/octomap_builder.h"
 
+#include "dynamic_fusion_slam/core/mapping/octree_batch_update.h"
+#include "dynamic_fusion_slam/core/mapping/sweep_ray_keys.h"
+
 #include <octomap/OcTree.h>
 
 #include <cmath>
@@ -31,7 +34,8 @@ std::string OctomapOptions::validate() const {
 OctomapBuilder::OctomapBuilder(const OctomapOptions& options) : options_(options) {
   const std::string err = options_.validate();
   if (!err.empty()) throw std::invalid_argument("OctomapOptions: " + err);
-  tree_ = std::make_unique<octomap::OcTree>(options_.resolution);
+  tree_ = std::make_unique<BatchOcTree>(options_.resolution);
+  keys_ = std::make_unique<SweepRayKeys>();
   tree_->setProbHit(options_.prob_hit);
   tree_->setProbMiss(options_.prob_miss);
   tree_->setClampingThresMin(options_.clamping_min);
@@ -52,8 +56,8 @@ OctomapInsertStats OctomapBuilder::insert(const MapScan& scan) {
   if (!scan.origin.allFinite()) return st;
   const Eigen::Vector3f o = scan.origin.cast<float>();
   const float min_r2 = static_cast<float>(options_.min_range * options_.min_range);
-  octomap::Pointcloud cloud;
-  cloud.reserve(scan.points.size());
+  used_.clear();
+  used_.reserve(scan.points.size());
   for (const Eigen::Vector3f& p : scan.points) {
     if (!p.allFinite()) {
       ++st.non_finite;
@@ -67,20 +71,32 @@ OctomapInsertStats OctomapBuilder::insert(const MapScan& scan) {
       ++st.height_filtered;
       continue;
     }
-    cloud.push_back(p.x(), p.y(), p.z());
+    used_.push_back(p);
   }
-  st.used = cloud.size();
-  if (cloud.size() == 0) return st;
-  tree_->insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), options_.max_range,
-                          options_.lazy_eval, options_.discretize);
-  if (options_.lazy_eval) {
-    tree_->updateInnerOccupancy();
-    tree_->prune();
+  st.used = used_.size();
+  if (used_.empty()) return st;
+  if (options_.batch_insertion) {
+    const SweepKeyCounts c = keys_->compute(*tree_, o, used_, options_.max_range, options_.discretize, &updates_);
+    tree_->applySorted(updates_);
+    st.free_voxels = c.free;
+    st.occupied_voxels = c.occupied;
+  } else {
+    octomap::Pointcloud cloud;
+    cloud.reserve(used_.size());
+    for (const Eigen::Vector3f& p : used_) cloud.push_back(p.x(), p.y(), p.z());
+    tree_->insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), options_.max_range,
+                            options_.lazy_eval, options_.discretize);
+    if (options_.lazy_eval) {
+      tree_->updateInnerOccupancy();
+      tree_->prune();
+    }
   }
   st.inserted = true;
   ++scans_;
   return st;
 }
+
+const octomap::OcTree& OctomapBuilder::tree() const { return *tree_; }
 
 std::vector<OccupiedVoxel> OctomapBuilder::occupiedVoxels() const {
   std::vector<OccupiedVoxel> out;

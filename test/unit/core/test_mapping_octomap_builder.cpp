@@ -164,6 +164,44 @@ TEST(MappingOctomapBuilder, BinaryAndFullFilesReadBack) {
   EXPECT_NE(map.writeFull("/nonexistent_dir/x.ot"), "");
 }
 
+TEST(MappingOctomapBuilder, BatchInsertionGivesTheReferenceTree) {
+  // batch_insertion against octomap's insertPointCloud on the same sweeps: the same leaves
+  // with the same values (hence the same occupied end voxels and free space), for both
+  // discretize settings and with max-range rays.
+  const dfs_test::BoxRoom room;
+  for (bool discretize : {true, false}) {
+    for (double max_range : {30.0, 4.0}) {
+      OctomapOptions o;
+      o.discretize = discretize;
+      o.max_range = max_range;
+      OctomapOptions r = o;
+      r.batch_insertion = false;
+      OctomapBuilder batch(o), ref(r);
+      fillRoom(&batch, room);
+      fillRoom(&ref, room);
+      fillRoom(&batch, room);  // again: clamped and pruned free space gets revisited
+      fillRoom(&ref, room);
+      ASSERT_GT(ref.occupiedCount(), 100u);
+      EXPECT_EQ(batch.leafCount(), ref.leafCount()) << discretize << " " << max_range;
+      EXPECT_EQ(batch.occupiedCount(), ref.occupiedCount()) << discretize << " " << max_range;
+      EXPECT_EQ(batch.tree().size(), ref.tree().size());
+      const auto a = batch.occupiedVoxels(), b = ref.occupiedVoxels();
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].center, b[i].center);
+        EXPECT_EQ(a[i].size, b[i].size);
+        EXPECT_EQ(a[i].probability, b[i].probability);
+      }
+      std::size_t differing = 0;
+      for (auto it = ref.tree().begin_leafs(), end = ref.tree().end_leafs(); it != end; ++it) {
+        const octomap::OcTreeNode* n = batch.tree().search(it.getKey(), it.getDepth());
+        if (!n || n->getLogOdds() != it->getLogOdds()) ++differing;
+      }
+      EXPECT_EQ(differing, 0u);
+    }
+  }
+}
+
 TEST(MappingOctomapBuilder, NonFiniteAndEmptyInputSkipped) {
   OctomapBuilder map;
   // Empty cloud.

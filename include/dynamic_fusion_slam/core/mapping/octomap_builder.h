@@ -2,10 +2,18 @@
  * @file octomap_builder.h
  * @brief 3D occupancy (OctoMap OcTree) built from sweeps in the map frame by ray casting.
  *
- * Each sweep's rays run from the sensor origin to every return (octomap::OcTree::
- * insertPointCloud): the voxels crossed become freer (prob_miss), the end voxel more occupied
- * (prob_hit), both clamped. Returns closer than min_range (the robot itself) are ignored;
- * returns beyond max_range clear free space up to max_range but mark nothing occupied.
+ * Each sweep's rays run from the sensor origin to every return: every voxel crossed becomes
+ * freer (prob_miss) once per sweep, every end voxel more occupied (prob_hit) once per sweep,
+ * both clamped; a voxel both crossed and hit in one sweep is only hit. Returns closer than
+ * min_range (the robot itself) are ignored; returns beyond max_range clear free space up to
+ * max_range but mark nothing occupied. With discretize, one ray per distinct end voxel, cast
+ * to its centre. These are the semantics of octomap::OcTree::insertPointCloud.
+ *
+ * Two implementations of them: batch_insertion (default) collects the sweep's unique keys in
+ * a bit set (SweepRayKeys) and applies them in one depth-first pass over the tree
+ * (BatchOcTree); it gives the same tree as insertPointCloud (non-lazy), at a fraction of the
+ * CPU (bench_mapping). batch_insertion false calls insertPointCloud itself (the reference,
+ * where discretize and lazy_eval are octomap's own).
  * Frames: map (REP-105). Units: metres.
  */
 #pragma once
@@ -16,6 +24,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +37,9 @@ namespace dynamic_fusion_slam {
 namespace core {
 namespace mapping {
 
+class BatchOcTree;
+class SweepRayKeys;
+
 /// Options of OctomapBuilder.
 struct OctomapOptions {
   double resolution = 0.1;        ///< leaf voxel edge [m]
@@ -39,8 +51,11 @@ struct OctomapOptions {
   double clamping_max = 0.97;     ///< upper clamping probability, in (prob_hit, 1)
   double occupancy_threshold = 0.5;  ///< a voxel above this probability is occupied
   bool discretize = true;         ///< one ray per end voxel (octomap's discretize; faster)
-  /// Octomap's lazy_eval: inner nodes updated (and the tree pruned) once per sweep instead of
-  /// per ray (see bench_mapping for which is faster on a given machine).
+  /// Own key collection and one tree pass per sweep (same map as octomap's insertPointCloud,
+  /// faster); false: octomap::OcTree::insertPointCloud.
+  bool batch_insertion = true;
+  /// Only with batch_insertion false: octomap's lazy_eval, inner nodes updated (and the tree
+  /// pruned) once per sweep instead of per key (slower here, see bench_mapping).
   bool lazy_eval = false;
   /// Height filter (map frame z): when on, returns outside [min_z, max_z] are dropped before
   /// insertion (e.g. to keep the floor or the ceiling out of the map). Off by default.
@@ -59,6 +74,8 @@ struct OctomapInsertStats {
   std::size_t non_finite = 0;     ///< dropped by makeMapScan for NaN/Inf
   std::size_t too_close = 0;      ///< closer than min_range
   std::size_t height_filtered = 0;  ///< outside [min_z, max_z] (height_filter on)
+  std::size_t free_voxels = 0;      ///< batch_insertion: unique voxels cleared
+  std::size_t occupied_voxels = 0;  ///< batch_insertion: unique voxels marked
 };
 
 /// An occupied leaf.
@@ -107,11 +124,14 @@ class OctomapBuilder {
 
   void clear();
   const OctomapOptions& options() const { return options_; }
-  const octomap::OcTree& tree() const { return *tree_; }
+  const octomap::OcTree& tree() const;
 
  private:
   OctomapOptions options_;
-  std::unique_ptr<octomap::OcTree> tree_;
+  std::unique_ptr<BatchOcTree> tree_;
+  std::unique_ptr<SweepRayKeys> keys_;      ///< batch_insertion's reusable buffers
+  std::vector<Eigen::Vector3f> used_;       ///< the sweep's returns that pass the filters
+  std::vector<std::uint64_t> updates_;      ///< batch_insertion: the sweep's sorted updates
   std::size_t scans_ = 0;
 };
 
