@@ -4,7 +4,8 @@
 // launch defaults (OctoMap 0.15 m, 30 m range, batch_insertion) against the in-process
 // baseline octomap::OcTree::insertPointCloud (batch_insertion false, with and without
 // lazy_eval), and a finer 0.10 m OctoMap both ways; plus the map sizes and the CPU ratio.
-// Usage: bench_mapping [sweeps=40]
+// Usage: bench_mapping [sweeps=40] [old|new: only the 0.15 m insertPointCloud or batch row,
+// e.g. for perf record]
 #include "dynamic_fusion_slam/core/mapping/mapper.h"
 #include "dynamic_fusion_slam/core/sim/scenario.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
@@ -12,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <vector>
 
@@ -101,6 +103,10 @@ void ratio(const char* what, const Figures& old_f, const Figures& new_f) {
 
 int main(int argc, char** argv) {
   const int sweeps = argc > 1 ? std::max(5, std::atoi(argv[1])) : 40;
+  if (argc > 2) {
+    run(0.15, std::strcmp(argv[2], "new") == 0, false, sweeps);
+    return 0;
+  }
   const Figures old15 = run(0.15, false, false, sweeps);
   run(0.15, false, true, sweeps);
   const Figures new15 = run(0.15, true, false, sweeps);

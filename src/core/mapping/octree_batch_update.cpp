@@ -1,5 +1,8 @@
 #include "dynamic_fusion_slam/core/mapping/octree_batch_update.h"
 
+#include <algorithm>
+#include <utility>
+
 namespace dynamic_fusion_slam {
 namespace core {
 namespace mapping {
@@ -43,6 +46,32 @@ octomap::OcTreeKey mortonKey(std::uint64_t code) {
   return octomap::OcTreeKey(static_cast<octomap::key_type>(compact3(code)),
                             static_cast<octomap::key_type>(compact3(code >> 1)),
                             static_cast<octomap::key_type>(compact3(code >> 2)));
+}
+
+void sortUpdates(std::vector<std::uint64_t>* updates, std::vector<std::uint64_t>* scratch) {
+  std::vector<std::uint64_t>& v = *updates;
+  if (v.size() < 2) return;
+  std::uint64_t differ = 0;
+  for (std::uint64_t u : v) differ |= u ^ v[0];
+  constexpr unsigned kBits = 11, kBuckets = 1u << kBits;
+  scratch->resize(v.size());
+  std::vector<std::uint64_t>* from = updates;
+  std::vector<std::uint64_t>* to = scratch;
+  std::vector<std::size_t> count(kBuckets);
+  for (unsigned shift = 0; shift < 64 && (differ >> shift) != 0; shift += kBits) {
+    if (((differ >> shift) & (kBuckets - 1)) == 0) continue;  // this digit is the same in all
+    std::fill(count.begin(), count.end(), 0);
+    for (std::uint64_t u : *from) ++count[(u >> shift) & (kBuckets - 1)];
+    std::size_t sum = 0;
+    for (std::size_t& n : count) {
+      const std::size_t c = n;
+      n = sum;
+      sum += c;
+    }
+    for (std::uint64_t u : *from) (*to)[count[(u >> shift) & (kBuckets - 1)]++] = u;
+    std::swap(from, to);
+  }
+  if (from != updates) updates->swap(*scratch);
 }
 
 std::size_t BatchOcTree::applySorted(const std::vector<std::uint64_t>& updates) {

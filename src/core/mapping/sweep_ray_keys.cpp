@@ -33,6 +33,12 @@ class SeenSet {
 
   bool usesBits() const { return use_bits_; }
 
+  /// Unmarks every key.
+  void reset() {
+    std::fill(bits_->begin(), bits_->end(), 0);
+    overflow_.clear();
+  }
+
   /// Marks @p k; true when it was not marked before.
   bool insert(const octomap::OcTreeKey& k) {
     if (use_bits_) {
@@ -74,45 +80,22 @@ SweepKeyCounts SweepRayKeys::compute(const octomap::OcTree& tree, const Eigen::V
     return c;
   }
 
-  // Ray ends, as computeDiscreteUpdate + computeUpdate choose them.
-  ends_.clear();
-  end_hit_.clear();
-  end_keys_.clear();
-  {
-    octomap::KeySet end_voxels;
-    if (discretize) end_voxels.rehash(points.size());
-    for (const Eigen::Vector3f& q : points) {
-      octomap::point3d p(q.x(), q.y(), q.z());
-      octomap::OcTreeKey k;
-      if (!tree.coordToKeyChecked(p, k)) {
-        ++c.outside;
-        continue;
-      }
-      if (discretize) {
-        if (!end_voxels.insert(k).second) continue;
-        p = tree.keyToCoord(k);
-      }
-      if (max_range <= 0.0 || (p - origin).norm() <= max_range) {
-        ends_.push_back(p);
-        end_hit_.push_back(1);
-      } else {
-        ends_.push_back(origin + (p - origin).normalized() * static_cast<float>(max_range));
-        end_hit_.push_back(0);
-      }
-    }
-  }
-
-  // Key box of the origin and the ray ends (a ray stays in the box of its two end voxels).
+  // Keys of the returns and their box with the origin; a ray stays in the box of its two end
+  // voxels, and a max-range ray ends between the origin and its return.
+  point_keys_.clear();
+  point_index_.clear();
+  point_keys_.reserve(points.size());
+  point_index_.reserve(points.size());
   octomap::OcTreeKey lo = origin_key, hi = origin_key;
-  end_keys_.reserve(ends_.size());
-  for (std::size_t i = 0; i < ends_.size(); ++i) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& q = points[i];
     octomap::OcTreeKey k;
-    if (!tree.coordToKeyChecked(ends_[i], k)) {
-      end_hit_[i] = 2;  // outside the tree: the ray is dropped (computeRayKeys fails)
+    if (!tree.coordToKeyChecked(octomap::point3d(q.x(), q.y(), q.z()), k)) {
       ++c.outside;
       continue;
     }
-    end_keys_.push_back(k);
+    point_keys_.push_back(k);
+    point_index_.push_back(i);
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], k[a]);
       hi[a] = std::max(hi[a], k[a]);
@@ -121,18 +104,45 @@ SweepKeyCounts SweepRayKeys::compute(const octomap::OcTree& tree, const Eigen::V
   SeenSet seen(lo, hi, max_bitset_voxels_, &bits_);
   c.hash_fallback = !seen.usesBits();
 
+  // Ray ends, as computeDiscreteUpdate + computeUpdate choose them.
+  ends_.clear();
+  end_hit_.clear();
+  end_keys_.clear();
+  for (std::size_t j = 0; j < point_keys_.size(); ++j) {
+    const octomap::OcTreeKey& k = point_keys_[j];
+    const Eigen::Vector3f& q = points[point_index_[j]];
+    octomap::point3d p(q.x(), q.y(), q.z());
+    if (discretize) {
+      if (!seen.insert(k)) continue;
+      p = tree.keyToCoord(k);
+    }
+    if (max_range <= 0.0 || (p - origin).norm() <= max_range) {
+      ends_.push_back(p);
+      end_hit_.push_back(1);
+      end_keys_.push_back(k);
+      continue;
+    }
+    const octomap::point3d end = origin + (p - origin).normalized() * static_cast<float>(max_range);
+    octomap::OcTreeKey ke;
+    if (!tree.coordToKeyChecked(end, ke)) {
+      ++c.outside;  // the ray is dropped (computeRayKeys would fail)
+      continue;
+    }
+    ends_.push_back(end);
+    end_hit_.push_back(0);
+    end_keys_.push_back(ke);
+  }
+  if (discretize) seen.reset();
+
   // Occupied first: a voxel both crossed and hit is occupied (octomap prefers occupied).
-  std::size_t e = 0;
   for (std::size_t i = 0; i < ends_.size(); ++i) {
-    if (end_hit_[i] == 2) continue;
-    const octomap::OcTreeKey& k = end_keys_[e++];
-    if (end_hit_[i] == 1 && seen.insert(k)) {
+    const octomap::OcTreeKey& k = end_keys_[i];
+    if (end_hit_[i] && seen.insert(k)) {
       updates->push_back(encodeUpdate(k, true));
       ++c.occupied;
     }
   }
   for (std::size_t i = 0; i < ends_.size(); ++i) {
-    if (end_hit_[i] == 2) continue;
     ++c.rays;
     if (!tree.computeRayKeys(origin, ends_[i], ray_)) continue;
     c.ray_steps += ray_.size();
@@ -143,7 +153,7 @@ SweepKeyCounts SweepRayKeys::compute(const octomap::OcTree& tree, const Eigen::V
       }
     }
   }
-  std::sort(updates->begin(), updates->end());
+  sortUpdates(updates, &scratch_);
   return c;
 }
 

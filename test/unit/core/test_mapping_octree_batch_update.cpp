@@ -64,6 +64,26 @@ TEST(MappingOctreeBatchUpdate, MortonCodeFollowsChildIndex) {
   EXPECT_EQ(mortonCode(octomap::OcTreeKey(0, 0, 1)), 4u);
 }
 
+TEST(MappingOctreeBatchUpdate, SortUpdatesAsStdSort) {
+  std::mt19937_64 rng(11);
+  std::vector<std::uint64_t> scratch;
+  for (std::size_t n : {0u, 1u, 2u, 17u, 5000u, 100000u}) {
+    for (int spread : {0, 1, 2}) {
+      std::vector<std::uint64_t> v(n);
+      for (auto& u : v) {
+        const std::uint64_t r = rng();
+        // A sweep's box (high bits shared), a wide range, or all bits.
+        u = spread == 0 ? (0x123456789ull << 20) | (r & 0xfffff) : spread == 1 ? r >> 15 : r;
+      }
+      if (n > 4) v[3] = v[1];  // a repeated value
+      std::vector<std::uint64_t> expected = v;
+      std::sort(expected.begin(), expected.end());
+      sortUpdates(&v, &scratch);
+      EXPECT_EQ(v, expected) << n << " " << spread;
+    }
+  }
+}
+
 TEST(MappingOctreeBatchUpdate, SameTreeAsUpdateNodeOverRepeatedSweeps) {
   // A dense block (so free space clamps and prunes), a sparse far cloud and a few hits that
   // flip voxels back and forth, repeated so pruned nodes get expanded again.

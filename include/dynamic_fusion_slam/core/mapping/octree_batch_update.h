@@ -32,6 +32,10 @@ inline std::uint64_t encodeUpdate(const octomap::OcTreeKey& key, bool hit) {
   return (mortonCode(key) << 1) | (hit ? 1u : 0u);
 }
 
+/// Sorts encodeUpdate values ascending (LSD radix sort over the bits that differ; a sweep's
+/// keys share their high bits). @p scratch is a reusable buffer.
+void sortUpdates(std::vector<std::uint64_t>* updates, std::vector<std::uint64_t>* scratch);
+
 /// An OcTree that applies a sweep's updates in one pass (it only adds that method; it reads,
 /// writes and iterates as octomap::OcTree).
 class BatchOcTree : public octomap::OcTree {

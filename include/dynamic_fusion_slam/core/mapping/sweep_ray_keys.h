@@ -9,9 +9,10 @@
  * With discretize, one ray goes to the centre of each distinct end voxel (octomap's
  * discretize); without, one ray per return. Rays are octomap's computeRayKeys.
  *
- * Duplicates are removed with a bit set over the sweep's key bounding box (origin and ray
- * ends), reused between sweeps; a box too large for it (a huge max_range over resolution)
- * falls back to a hash set. Frames: map. Units: metres.
+ * Duplicates (end voxels with discretize, then ray voxels) are removed with a bit set over
+ * the sweep's key bounding box (origin and returns), reused between sweeps; a box too large
+ * for it (a huge max_range over resolution) falls back to a hash set. The result is radix
+ * sorted (sortUpdates). Frames: map. Units: metres.
  */
 #pragma once
 
@@ -65,6 +66,9 @@ class SweepRayKeys {
   std::vector<octomap::point3d> ends_;   ///< ray ends (end voxel centres with discretize)
   std::vector<char> end_hit_;            ///< per end: 1 marks its voxel, 0 is a max-range ray
   std::vector<octomap::OcTreeKey> end_keys_;
+  std::vector<octomap::OcTreeKey> point_keys_;  ///< keys of the returns inside the tree
+  std::vector<std::size_t> point_index_;        ///< their indices in the input
+  std::vector<std::uint64_t> scratch_;   ///< radix sort buffer
   std::vector<std::uint64_t> bits_;      ///< seen voxels of the current bounding box
 };
 
