@@ -14,7 +14,7 @@
   <arg name="octomap_resolution" default="0.15"/>
   <arg name="max_range" default="30.0"/>
   <!-- true: one OctoMap tree pass per sweep over its unique voxels (same map as octomap's
-       insertPointCloud, 4-6x less CPU in bench_mapping); false: octomap's insertPointCloud -->
+       insertPointCloud, 4-8x less CPU in bench_mapping); false: octomap's insertPointCloud -->
   <arg name="octomap_batch_insertion" default="true"/>
   <arg name="floor_z" default="0.0"/>              <!-- floor height in the map frame [m] -->
   <arg name="deskew" default="true"/>
