@@ -38,8 +38,10 @@
 // (15: +1.63 / +2.93 / +2.57; 9: +0.78 and 21: +1.74 on seed 37), epsilon 0.001 with 50
 // iterations +1.84 % on seed 37, one pyramid level +1.30 %; a structure-tensor eigenvalue ratio
 // test at detection (min/max >= 0.1 / 0.25: +3.67 / +2.27 % on seed 101, 15 s; the crease
-// features have texture beside the line and pass it); keeping the motion estimate's outliers in
-// the tracker +3.49 % (seed 101, 15 s).
+// features have texture beside the line and pass it); a stereo kink test at the keyframe (no
+// landmark where the disparities 7 px either side, along u or v, exceed twice the centre's by
+// more than 0.3 / 0.8 px: +2.04 / +3.06 %, the crease landmarks mostly kept: the matches are too
+// noisy for it); keeping the motion estimate's outliers in the tracker +3.49 % (seed 101, 15 s).
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/visual/feature_tracker.h"
