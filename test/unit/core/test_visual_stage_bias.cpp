@@ -65,19 +65,9 @@
 using namespace dynamic_fusion_slam::core;
 using namespace dynamic_fusion_slam::core::sim;
 namespace v = dynamic_fusion_slam::core::visual;
+using dynamic_fusion_slam::test::pinholeOf;
 
 namespace {
-
-v::PinholeIntrinsics intrinsicsOf(const CameraIntrinsics& c) {
-  v::PinholeIntrinsics K;
-  K.fx = c.fx;
-  K.fy = c.fy;
-  K.cx = c.cx;
-  K.cy = c.cy;
-  K.width = c.width;
-  K.height = c.height;
-  return K;
-}
 
 /// Inverse depth at the sub-pixel (x, y), bilinear; false on a depth jump (> 10 %) or outside.
 bool invDepthAt(const cv::Mat& depth, double x, double y, double* inv_z) {
@@ -142,7 +132,7 @@ struct StageFigures {
 class Stage {
  public:
   Stage(const Simulator& sim, bool exact_tracks, bool exact_depth)
-      : sim_(sim), exact_tracks_(exact_tracks), exact_depth_(exact_depth), K_(intrinsicsOf(sim.rig().camera)),
+      : sim_(sim), exact_tracks_(exact_tracks), exact_depth_(exact_depth), K_(pinholeOf(sim.rig().camera)),
         baseline_(sim.rig().camera.baseline) {}
   /// Landmarks whose true point lies within @p m of two of the corridor's faces (a crease) are
   /// not made (0: all kept).
@@ -354,7 +344,7 @@ class StageSink : public SimSink {
 // warped exactly into the next view, by surface (floor split by stereo depth at detection).
 class PairSink : public SimSink {
  public:
-  explicit PairSink(const Simulator& sim) : sim_(sim), K_(intrinsicsOf(sim.rig().camera)) {}
+  explicit PairSink(const Simulator& sim) : sim_(sim), K_(pinholeOf(sim.rig().camera)) {}
   void onStereo(const StereoFrame& f) override {
     if (!prev_.left.empty() && frame_ % 3 == 0) pair(prev_, f);
     prev_.stamp = f.stamp;

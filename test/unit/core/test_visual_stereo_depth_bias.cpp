@@ -25,6 +25,7 @@
 using namespace dynamic_fusion_slam::core;
 using namespace dynamic_fusion_slam::core::sim;
 namespace v = dynamic_fusion_slam::core::visual;
+using dynamic_fusion_slam::test::pinholeOf;
 
 namespace {
 
@@ -120,15 +121,7 @@ Truth truthAt(const cv::Mat& depth, const v::PinholeIntrinsics& K, double x, dou
 class BiasSink : public SimSink {
  public:
   BiasSink(const Simulator& sim, const v::StereoMatcherOptions& options)
-      : sim_(sim), matcher_(options) {
-    const CameraIntrinsics& c = sim.rig().camera;
-    K_.fx = c.fx;
-    K_.fy = c.fy;
-    K_.cx = c.cx;
-    K_.cy = c.cy;
-    K_.width = c.width;
-    K_.height = c.height;
-  }
+      : sim_(sim), matcher_(options), K_(pinholeOf(sim.rig().camera)) {}
   void onStereo(const StereoFrame& f) override {
     tracker_.track(v::buildPyramid(f.left, tracker_.options().klt_window, tracker_.options().klt_levels));
     if (frame_++ % 5 != 0) return;
