@@ -9,10 +9,9 @@
  */
 #pragma once
 
-#include <cstdint>
-
 #include "dynamic_fusion_slam/core/lidar/lidar_types.h"
 
+#include <cstdint>
 #include <string>
 
 namespace dynamic_fusion_slam {
