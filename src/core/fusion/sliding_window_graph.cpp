@@ -34,6 +34,17 @@ struct SlidingWindowGraph::Factor {
   double tb = 0.0;
   std::unique_ptr<ceres::CostFunction> cost;
   int dim = 6;
+  /// The weight last applied to it; kept while its sensor has no current weight (a sensor
+  /// that stopped reporting does not take back what it measured before).
+  double weight = 1.0;
+
+  /// The current weight of its sensor when @p weights has one (remembered), else the last one.
+  double weightFrom(const std::map<std::string, double>& weights) {
+    if (sensor_id.empty()) return 1.0;
+    auto it = weights.find(sensor_id);
+    if (it != weights.end()) weight = it->second;
+    return weight;
+  }
 };
 
 struct SlidingWindowGraph::Problem {
@@ -319,11 +330,7 @@ std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
                                  b->x.data());
   }
   for (auto& f : factors_) {
-    double w = 1.0;
-    if (!f->sensor_id.empty()) {
-      auto it = weights.find(f->sensor_id);
-      if (it != weights.end()) w = it->second;
-    }
+    const double w = f->weightFrom(weights);
     if (!(w > 0.0)) continue;
     GraphNode* b = findMutable(f->tb);
     if (!b) continue;
@@ -449,9 +456,7 @@ void SlidingWindowGraph::marginaliseExcess(const std::map<std::string, double>& 
       const bool two = f->type == Factor::Type::Relative || f->type == Factor::Type::Decay;
       const bool touches = f->tb == t0 || (two && f->ta == t0);
       if (!touches || !findMutable(f->tb) || (two && !findMutable(f->ta))) continue;
-      double w = 1.0;
-      auto it = weights.find(f->sensor_id);
-      if (!f->sensor_id.empty() && it != weights.end()) w = it->second;
+      const double w = f->weightFrom(weights);
       if (!(w > 0.0)) continue;
       losses.push_back(f->type == Factor::Type::Decay ? nullptr : lossFor(f->dim, w));
       ResidualTerm term{f->cost.get(), losses.back().get(), {}};

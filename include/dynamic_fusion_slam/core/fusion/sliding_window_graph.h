@@ -108,7 +108,8 @@ class SlidingWindowGraph {
   std::map<std::string, int> factorCounts() const;
 
   // --- solve -------------------------------------------------------------------------
-  /// One solve; @p weights scale each sensor's measurement factors (missing: 1).
+  /// One solve; @p weights scale each sensor's measurement factors. A factor whose sensor is
+  /// missing from @p weights keeps the weight last applied to it (1 when there was none).
   SolveSummary solve(const std::map<std::string, double>& weights);
   /// Marginal covariances of every node (sets has_cov). False when H is singular.
   bool computeCovariances(const std::map<std::string, double>& weights);
