@@ -150,10 +150,14 @@ struct SlidingWindowEstimator::Impl {
     odometry_done.clear();
   }
 
+  /// Current weights of the sensors that report. A Failed sensor is left out: its factors
+  /// still in the window keep the weight they had (a timeout must not retract the measurements
+  /// made before it; zeroing them made the corridor's state jump by 0.2 m at a wheel dropout).
   std::map<std::string, double> weights() const {
     std::map<std::string, double> w;
     for (const auto& s : status.sensors) {
-      if (s.kind != SensorKind::Imu) w[s.sensor_id] = assessment.weight(s.sensor_id);
+      if (s.kind == SensorKind::Imu || assessment.state(s.sensor_id) == SensorState::Failed) continue;
+      w[s.sensor_id] = assessment.weight(s.sensor_id);
     }
     return w;
   }
@@ -524,15 +528,15 @@ bool SlidingWindowEstimator::addMeasurement(const SensorMeasurement& m, std::str
     if (why) *why = m.sensor_id + " measurement refused: stamped in the future of the other inputs";
     return false;
   }
-  d.assessment.ensureSensor(m.sensor_id, m.kind);
   st.last_stamp = m.t_end;
   st.dropouts += m.quality.dropout_count;
   d.status.t = std::max(d.status.t, m.t_end);
   d.latest_input = std::max(d.latest_input, m.t_end);
   if (!d.fused(m.sensor_id)) {
-    ++st.accepted;  // counted, not used by this configuration
+    ++st.accepted;  // counted, not used by this configuration: no health, no say in the mode
     return true;
   }
+  d.assessment.ensureSensor(m.sensor_id, m.kind);
   if (!m.valid) {
     // The front-end failed: its figures still tell the weights and the health, and its
     // frame may have moved, so its chain ends.
