@@ -91,6 +91,9 @@ void applyVisualConfig(const dynamic_fusion_slam::VisualConfig& c,
   o.motion.min_inlier_ratio = c.min_inlier_ratio;
   o.motion.min_inlier_coverage = c.min_inlier_coverage;
   o.motion.max_condition = c.max_condition;
+  o.motion.weak_direction_weight = c.weak_direction_weight;
+  o.straight_edge.enabled = c.straight_edge_weights;
+  o.straight_edge.min_contrast = c.straight_edge_min_contrast;
   o.max_speed_mps = c.max_speed_mps;
   o.max_rotation_rate = c.max_rotation_rate;
   o.covariance_scale_translation = c.covariance_scale_translation;

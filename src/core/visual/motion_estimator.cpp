@@ -34,6 +34,8 @@ std::string MotionEstimatorOptions::validate() const {
     os << "min_inlier_coverage must be in [0,1]; ";
   if (coverage_rows < 1 || coverage_cols < 1) os << "coverage grid must be >= 1x1; ";
   if (!(max_condition >= 1.0)) os << "max_condition must be >= 1; ";
+  if (!(weak_direction_weight > 0.0 && weak_direction_weight <= 1.0))
+    os << "weak_direction_weight must be in (0,1]; ";
   return os.str();
 }
 
@@ -42,8 +44,11 @@ namespace {
 /// Residual of one observation for the right perturbation (rho, phi) of T_ref_cur:
 /// X_cur = Exp(-phi) (Z - rho), Z the point in the current frame under the linearisation pose.
 struct ReprojectionResidual {
-  ReprojectionResidual(const Vec3& z, const cv::Point2f& uv, const PinholeIntrinsics& K)
-      : z_(z), u_(uv.x), v_(uv.y), fx_(K.fx), fy_(K.fy), cx_(K.cx), cy_(K.cy) {}
+  /// @p weak unit direction whose residual component is scaled by @p w (zero: none).
+  ReprojectionResidual(const Vec3& z, const cv::Point2f& uv, const PinholeIntrinsics& K,
+                       const Eigen::Vector2d& weak = Eigen::Vector2d::Zero(), double w = 1.0)
+      : z_(z), u_(uv.x), v_(uv.y), fx_(K.fx), fy_(K.fy), cx_(K.cx), cy_(K.cy), ex_(weak.x()),
+        ey_(weak.y()), k_(1.0 - w) {}
 
   template <typename T>
   bool operator()(const T* const d, T* r) const {
@@ -54,11 +59,14 @@ struct ReprojectionResidual {
     if (x[2] <= T(1e-6)) return false;
     r[0] = T(fx_) * x[0] / x[2] + T(cx_) - T(u_);
     r[1] = T(fy_) * x[1] / x[2] + T(cy_) - T(v_);
+    const T along = T(k_) * (T(ex_) * r[0] + T(ey_) * r[1]);
+    r[0] -= along * T(ex_);
+    r[1] -= along * T(ey_);
     return true;
   }
 
   Vec3 z_;
-  double u_, v_, fx_, fy_, cx_, cy_;
+  double u_, v_, fx_, fy_, cx_, cy_, ex_, ey_, k_;
 };
 
 Pose3 perturbRight(const Pose3& T, const double* d) {
@@ -106,7 +114,8 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
                                          const std::vector<cv::Point2f>& pixels_cur,
                                          const PinholeIntrinsics& K,
                                          const Pose3& T_ref_cur_guess,
-                                         const std::vector<Mat3>* point_cov_ref) const {
+                                         const std::vector<Mat3>* point_cov_ref,
+                                         const std::vector<Eigen::Vector2d>* weak_dir_cur) const {
   MotionEstimate est;
   const std::size_t n_all = points_ref.size();
   est.inliers.assign(n_all, false);
@@ -120,6 +129,11 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
   std::vector<Vec3> pts;
   std::vector<cv::Point2f> px;
   const bool with_cov = point_cov_ref != nullptr && point_cov_ref->size() == n_all;
+  const bool with_weak = weak_dir_cur != nullptr && weak_dir_cur->size() == n_all;
+  const double ww = options_.weak_direction_weight;
+  auto weakOf = [&](int i) {
+    return with_weak ? (*weak_dir_cur)[idx[static_cast<std::size_t>(i)]] : Eigen::Vector2d::Zero();
+  };
   for (std::size_t i = 0; i < n_all; ++i) {
     if (!points_ref[i].allFinite() || points_ref[i].z() <= 0.0 ||
         !std::isfinite(pixels_cur[i].x) || !std::isfinite(pixels_cur[i].y))
@@ -194,7 +208,7 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
     for (int i = 0; i < n; ++i) {
       if (!in[i]) continue;
       auto* cost = new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, 6>(
-          new ReprojectionResidual(T_cr * pts[i], px[i], K));
+          new ReprojectionResidual(T_cr * pts[i], px[i], K, weakOf(i), ww));
       problem.AddResidualBlock(cost, new ceres::HuberLoss(options_.huber_delta_px), d);
     }
     ceres::Solver::Options sopt;
@@ -260,6 +274,8 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
       const Eigen::Matrix<double, 2, 3> Jpt = Jp * R_cr;
       C += Jpt * (*point_cov_ref)[idx[i]] * Jpt.transpose();
     }
+    const Eigen::Vector2d e = weakOf(i);
+    if (e.squaredNorm() > 0.0) C += (1.0 / (ww * ww) - 1.0) * sigma2 * e * e.transpose();
     const Eigen::Matrix2d W = C.inverse();
     H += J.transpose() * W * J;
     const cv::Point2d pr = K.project(z);

@@ -44,7 +44,8 @@ std::string VisualOdometryOptions::validate() const {
     os << "covariance_scale_rotation must be > 0 and finite; ";
   os << prefixed("tracker: ", tracker.validate()) << prefixed("stereo: ", stereo.validate())
      << prefixed("motion: ", motion.validate()) << prefixed("keyframe: ", keyframe.validate())
-     << prefixed("quality: ", quality.validate());
+     << prefixed("quality: ", quality.validate())
+     << prefixed("straight_edge: ", straight_edge.validate());
   return os.str();
 }
 
@@ -256,15 +257,17 @@ VisualOdometryResult VisualOdometry::processFrame(double t, const cv::Mat& rect,
     std::vector<cv::Point2f> px;
     std::vector<std::int64_t> ids;
     std::vector<Mat3> covs;
+    std::vector<Eigen::Vector2d> weak;
     for (const Track& tr : tracker_.tracks()) {
       const auto it = landmarks_.find(tr.id);
       if (it == landmarks_.end()) continue;
       pts.push_back(it->second.p_kf);
       covs.push_back(it->second.cov_kf);
+      weak.push_back(it->second.weak_dir);
       px.push_back(tr.pt);
       ids.push_back(tr.id);
     }
-    res.motion = estimator_.estimate(pts, px, K_, T_kf_prev_, &covs);
+    res.motion = estimator_.estimate(pts, px, K_, T_kf_prev_, &covs, &weak);
     const MotionEstimate& est = res.motion;
     if (est.well_conditioned) {
       std::vector<std::int64_t> outliers;
@@ -380,9 +383,15 @@ void VisualOdometry::makeKeyframe(double t, const cv::Mat& rect, const cv::Mat& 
   }
   landmarks_.clear();
   std::vector<double> z;
+  // The camera's last motion (against the old keyframe) in its own frame: the epipolar lines.
+  const Vec3 v_cur = T_kf_prev_.linear().transpose() * T_kf_prev_.translation();
   for (std::size_t i = 0; i < tracks.size(); ++i) {
     if (!depth[i].ok) continue;
     Landmark lm;
+    if (options_.straight_edge.enabled) {
+      const Eigen::Vector2d hint = epipolarDirection(tracks[i].pt, v_cur, K_, options_.straight_edge.min_motion_m);
+      lm.weak_dir = straightEdgeDirection(rect, tracks[i].pt, hint, options_.straight_edge);
+    }
     lm.p_kf = depth[i].point;
     lm.px_kf = tracks[i].pt;
     lm.disparity = depth[i].disparity;

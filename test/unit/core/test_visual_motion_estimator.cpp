@@ -195,3 +195,37 @@ TEST(VisualMotionEstimator, PointCovarianceIsPropagatedIntoThePoseCovariance) {
   // Pixel-only (widened by the residuals) is still over-confident here.
   EXPECT_GT(worst_without, 1.25);
 }
+
+// A third of the observations are pushed 1.2 px along a direction each (as KLT tracks on a
+// crease drift along the crease): given that direction as weak, the estimate mostly ignores
+// the push; the other observations still fix the pose.
+TEST(VisualMotionEstimator, WeakDirectionsDownWeightTheBiasedComponent) {
+  const Pose3 truth = vs::poseYaw(0.02, Vec3(0.02, -0.01, 0.25));
+  Problem p = makeProblem(truth, 0.2, 0.0, 7);
+  std::vector<Eigen::Vector2d> weak(p.px.size(), Eigen::Vector2d::Zero());
+  const v::PinholeIntrinsics K = vs::testIntrinsics();
+  for (std::size_t i = 0; i < p.px.size(); i += 3) {
+    // Outward from the principal point (the epipolar direction of a forward motion).
+    Eigen::Vector2d d(p.px[i].x - K.cx, p.px[i].y - K.cy);
+    if (d.norm() < 20.0) continue;
+    d.normalize();
+    p.px[i] += cv::Point2f(static_cast<float>(1.2 * d.x()), static_cast<float>(1.2 * d.y()));
+    weak[i] = d;
+  }
+  const v::MotionEstimator est;
+  const v::MotionEstimate plain = est.estimate(p.pts, p.px, K);
+  const v::MotionEstimate weighted = est.estimate(p.pts, p.px, K, Pose3::Identity(), nullptr, &weak);
+  ASSERT_TRUE(plain.well_conditioned) << plain.reason;
+  ASSERT_TRUE(weighted.well_conditioned) << weighted.reason;
+  const double e_plain = errorVector(truth, plain.T_ref_cur).head<3>().norm();
+  const double e_weighted = errorVector(truth, weighted.T_ref_cur).head<3>().norm();
+  std::printf("translation error: plain %.4f m, weak directions %.4f m\n", e_plain, e_weighted);
+  EXPECT_LT(e_weighted, 0.35 * e_plain);
+  // Unit weight is the plain estimate.
+  v::MotionEstimatorOptions o;
+  o.weak_direction_weight = 1.0;
+  const v::MotionEstimate same = v::MotionEstimator(o).estimate(p.pts, p.px, K, Pose3::Identity(), nullptr, &weak);
+  EXPECT_LT((same.T_ref_cur.translation() - plain.T_ref_cur.translation()).norm(), 1e-6);
+  o.weak_direction_weight = 0.0;
+  EXPECT_FALSE(o.validate().empty());
+}

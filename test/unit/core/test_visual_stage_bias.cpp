@@ -43,11 +43,13 @@
 // more than 0.3 / 0.8 px: +2.04 / +3.06 %, the crease landmarks mostly kept: the matches are too
 // noisy for it); keeping the motion estimate's outliers in the tracker +3.49 % (seed 101, 15 s).
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
+#include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/visual/feature_tracker.h"
 #include "dynamic_fusion_slam/core/visual/keyframe_selector.h"
 #include "dynamic_fusion_slam/core/visual/motion_estimator.h"
 #include "dynamic_fusion_slam/core/visual/stereo_matcher.h"
+#include "dynamic_fusion_slam/core/visual/straight_edge.h"
 #include "dynamic_fusion_slam/core/visual/visual_odometry.h"
 #include "test_stereo_scenario.h"
 
@@ -57,6 +59,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -120,6 +123,7 @@ struct StageFigures {
   double est_fwd = 0.0, true_fwd = 0.0;
   Vec6 mean_err = Vec6::Zero(), sq_err = Vec6::Zero();
   FlowScale since_kf, surface[kSurfaces], first_step_landmarks, landmark_steps, other_steps;
+  int edge_table[2][2] = {{0, 0}, {0, 0}};  ///< [on a crease (truth)][on a straight edge (test)]
   double scalePercent() const { return 100.0 * (est_fwd / true_fwd - 1.0); }
   double pitchDeg() const { return mean_err(3) / std::max(1, steps) * 180.0 / M_PI; }
   double pitchSeDeg() const {
@@ -137,10 +141,26 @@ class Stage {
   /// Landmarks whose true point lies within @p m of two of the corridor's faces (a crease) are
   /// not made (0: all kept).
   void dropCreaseLandmarks(double m) { crease_margin_m_ = m; }
+  /// Landmarks on a straight edge along their epipolar line get that direction down-weighted.
+  /// (@p from_truth: those within 4 cm of a crease instead, for measurement only.)
+  void useEdgeWeights(bool from_truth = false) {
+    edge_weights_ = true;
+    edge_truth_ = from_truth;
+    const char* t = std::getenv("DFS_STAGE_EDGE_T");
+    const char* c = std::getenv("DFS_STAGE_EDGE_CONTRAST");
+    const char* w = std::getenv("DFS_STAGE_EDGE_WEIGHT");
+    if (t != nullptr) edge_options_.min_t = std::atof(t);
+    if (c != nullptr) edge_options_.min_contrast = std::atof(c);
+    if (w != nullptr) {
+      v::MotionEstimatorOptions mo;
+      mo.weak_direction_weight = std::atof(w);
+      estimator_ = v::MotionEstimator(mo);
+    }
+  }
 
   std::string name() const {
     return std::string(exact_tracks_ ? "exact" : "real") + " tracks, " + (exact_depth_ ? "exact" : "real") + " depth" +
-           (crease_margin_m_ > 0.0 ? ", no crease" : "");
+           (crease_margin_m_ > 0.0 ? ", no crease" : "") + (edge_weights_ ? (edge_truth_ ? ", crease weights" : ", edge weights") : "");
   }
 
   void frame(const StereoFrame& f) {
@@ -180,6 +200,7 @@ class Stage {
     Vec3 p = Vec3::Zero();  ///< keyframe camera frame [m]
     cv::Point2f px;
     Mat3 cov = Mat3::Zero();
+    Eigen::Vector2d weak = Eigen::Vector2d::Zero();
   };
 
   Pose3 cameraPose(double t) const { return sim_.trajectory().pose(t) * sim_.rig().T_base_camera; }
@@ -210,16 +231,18 @@ class Stage {
     std::vector<cv::Point2f> px;
     std::vector<std::int64_t> ids;
     std::vector<Mat3> covs;
+    std::vector<Eigen::Vector2d> weak;
     for (const v::Track& tr : tracker_.tracks()) {
       const auto it = landmarks_.find(tr.id);
       const auto jt = pos.find(tr.id);
       if (it == landmarks_.end() || jt == pos.end()) continue;
       pts.push_back(it->second.p);
       covs.push_back(it->second.cov);
+      weak.push_back(it->second.weak);
       px.push_back(jt->second);
       ids.push_back(tr.id);
     }
-    const v::MotionEstimate est = estimator_.estimate(pts, px, K_, T_kf_prev_, &covs);
+    const v::MotionEstimate est = estimator_.estimate(pts, px, K_, T_kf_prev_, &covs, edge_weights_ ? &weak : nullptr);
     if (!est.well_conditioned) return false;
     std::vector<std::int64_t> outliers;
     for (std::size_t i = 0; i < ids.size(); ++i)
@@ -297,7 +320,19 @@ class Stage {
       if (truth) kf_truth_[ids[i]] = {K_.backProject(pts[i].x, pts[i].y, 1.0 / iz), pts[i], Mat3::Zero()};
       if (!d[i].ok || (exact_depth_ && !truth)) continue;
       if (crease_margin_m_ > 0.0 && truth && onCrease(T_w_c * kf_truth_[ids[i]].p, crease_margin_m_)) continue;
-      landmarks_[ids[i]] = {exact_depth_ ? kf_truth_[ids[i]].p : d[i].point, pts[i], d[i].covariance};
+      Landmark lm{exact_depth_ ? kf_truth_[ids[i]].p : d[i].point, pts[i], d[i].covariance};
+      if (edge_weights_) {
+        const Vec3 v_cur = T_kf_prev_.linear().transpose() * T_kf_prev_.translation();
+        const Eigen::Vector2d hint = v::epipolarDirection(pts[i], v_cur, K_, edge_options_.min_motion_m);
+        lm.weak = v::straightEdgeDirection(f.left, pts[i], hint, edge_options_);
+        if (edge_truth_) lm.weak = truth && onCrease(T_w_c * kf_truth_[ids[i]].p, 0.04) ? hint : Eigen::Vector2d::Zero();
+        if (truth) {
+          const bool crease = onCrease(T_w_c * kf_truth_[ids[i]].p, 0.02);
+          const bool flagged = lm.weak.squaredNorm() > 0.0;
+          ++figures.edge_table[crease][flagged];
+        }
+      }
+      landmarks_[ids[i]] = lm;
     }
     keyframe_landmarks_ = static_cast<int>(landmarks_.size());
     has_keyframe_ = keyframe_landmarks_ >= v::VisualOdometryOptions().min_keyframe_landmarks;
@@ -311,6 +346,8 @@ class Stage {
   const Simulator& sim_;
   bool exact_tracks_, exact_depth_;
   double crease_margin_m_ = 0.0;
+  bool edge_weights_ = false, edge_truth_ = false;
+  v::StraightEdgeOptions edge_options_;
   v::PinholeIntrinsics K_;
   double baseline_;
   v::FeatureTracker tracker_;
@@ -332,6 +369,10 @@ class StageSink : public SimSink {
     for (int k = 0; k < 4; ++k) stages.push_back(std::make_unique<Stage>(sim, k >= 2, k % 2 == 1));
     stages.push_back(std::make_unique<Stage>(sim, false, false));
     stages.back()->dropCreaseLandmarks(0.06);
+    stages.push_back(std::make_unique<Stage>(sim, false, false));
+    stages.back()->useEdgeWeights();
+    stages.push_back(std::make_unique<Stage>(sim, false, false));
+    stages.back()->useEdgeWeights(true);
   }
   void onStereo(const StereoFrame& f) override {
     for (auto& s : stages) s->frame(f);
@@ -409,15 +450,56 @@ class PairSink : public SimSink {
   int frame_ = 0;
 };
 
+/// The real front-end (VisualOdometry) with and without the straight-edge weights on the same
+/// frames: forward (body x) scale of the summed valid steps against the truth, keyframes.
+class FrontEndSink : public SimSink {
+ public:
+  explicit FrontEndSink(const Simulator& sim) : sim_(sim) {
+    std::string why;
+    for (int k = 0; k < 2; ++k) {
+      v::VisualOdometryOptions o;
+      o.straight_edge.enabled = k == 1;
+      vo_[k] = makeSimVisualOdometry(sim.rig(), false, o, &why);
+    }
+  }
+  void onStereo(const StereoFrame& f) override {
+    for (int k = 0; k < 2; ++k) {
+      if (!vo_[k]) continue;
+      const v::VisualOdometryResult r = vo_[k]->processStereo(f.stamp, f.left, f.right);
+      keyframes[k] += r.keyframe ? 1 : 0;
+      if (!r.measurement.valid) continue;
+      const Pose3 truth = sim_.trajectory().pose(r.measurement.t_start).inverse() * sim_.trajectory().pose(r.measurement.t_end);
+      est_fwd[k] += r.measurement.pose.translation().x();
+      true_fwd[k] += truth.translation().x();
+      ++steps[k];
+    }
+  }
+  double scalePercent(int k) const { return 100.0 * (est_fwd[k] / true_fwd[k] - 1.0); }
+  std::unique_ptr<v::VisualOdometry> vo_[2];
+  int keyframes[2] = {0, 0}, steps[2] = {0, 0};
+  double est_fwd[2] = {0, 0}, true_fwd[2] = {0, 0};
+
+ private:
+  const Simulator& sim_;
+};
+
 void printFlow(const char* name, const FlowScale& f) { std::printf("  %s n %d %+.3f %%", name, f.n, f.percent()); }
 
+/// Measurement runs: DFS_STAGE_SCENARIO / DFS_STAGE_SEED / DFS_STAGE_SECONDS override the
+/// scenario, seed and duration (the assertions hold for the defaults only).
+std::string envOr(const char* name, const char* fallback) {
+  const char* v = std::getenv(name);
+  return v != nullptr && *v != '\0' ? v : fallback;
+}
+
 TEST(VisualStageBias, CorridorCreaseTracksMakeTheScaleBias) {
-  ScenarioOptions so = dynamic_fusion_slam::test::stereoOnlyScenario("corridor", 15.0);
-  so.seed = 101;
+  const std::string scenario = envOr("DFS_STAGE_SCENARIO", "corridor");
+  ScenarioOptions so = dynamic_fusion_slam::test::stereoOnlyScenario(scenario, std::stod(envOr("DFS_STAGE_SECONDS", "15")));
+  so.seed = std::stoi(envOr("DFS_STAGE_SEED", "101"));
   Simulator sim(so);
   StageSink sink(sim);
   sim.run(sink);
-  std::printf("corridor seed 101, 15 s:\n");
+  std::printf("%s seed %d, %.0f s:\n", scenario.c_str(), static_cast<int>(so.seed), std::stod(envOr("DFS_STAGE_SECONDS", "15")));
   for (const auto& s : sink.stages) {
     const StageFigures& f = s->figures;
     std::printf("%-26s steps %d keyframes %d: forward scale %+.3f %%, pitch %+.4f deg/step (se %.4f)\n",
@@ -426,6 +508,9 @@ TEST(VisualStageBias, CorridorCreaseTracksMakeTheScaleBias) {
     std::printf("   since the keyframe (inliers):");
     printFlow("all", f.since_kf);
     for (int k = 0; k < kSurfaces; ++k) printFlow(kSurfaceName[k], f.surface[k]);
+    if (f.edge_table[0][0] + f.edge_table[0][1] + f.edge_table[1][0] + f.edge_table[1][1] > 0)
+      std::printf("   straight edge: crease landmarks %d of %d, others %d of %d\n", f.edge_table[1][1],
+                  f.edge_table[1][0] + f.edge_table[1][1], f.edge_table[0][1], f.edge_table[0][0] + f.edge_table[0][1]);
     std::printf("\n   frame to frame:");
     printFlow("landmarks", f.landmark_steps);
     printFlow("first step after a keyframe", f.first_step_landmarks);
@@ -467,6 +552,31 @@ TEST(VisualStageBias, CorridorOneFrameTrackingRenderedAndWarped) {
   // On average over its features the tracker is unbiased over one frame.
   EXPECT_LT(std::abs(sink.warped_all.percent()), 0.1);
   EXPECT_LT(std::abs(sink.rendered_all.percent()), 0.3);
+}
+
+}  // namespace
+
+namespace {
+
+// The real front-end on corridor (seed 101, 15 s): the straight-edge weights remove most of the
+// forward scale bias without more keyframes (DFS_STAGE_* as above for measurement runs).
+TEST(VisualStageBias, CorridorFrontEndStraightEdgeWeights) {
+  const std::string scenario = envOr("DFS_STAGE_SCENARIO", "corridor");
+  const double seconds = std::stod(envOr("DFS_STAGE_SECONDS", "15"));
+  ScenarioOptions so = dynamic_fusion_slam::test::stereoOnlyScenario(scenario, seconds);
+  so.seed = std::stoi(envOr("DFS_STAGE_SEED", "101"));
+  Simulator sim(so);
+  FrontEndSink sink(sim);
+  ASSERT_TRUE(sink.vo_[0] && sink.vo_[1]);
+  sim.run(sink);
+  for (int k = 0; k < 2; ++k)
+    std::printf("%s seed %d, %.0f s, VisualOdometry %s: steps %d keyframes %d forward scale %+.3f %%\n", scenario.c_str(),
+                static_cast<int>(so.seed), seconds, k == 1 ? "with straight-edge weights" : "without", sink.steps[k],
+                sink.keyframes[k], sink.scalePercent(k));
+  ASSERT_GT(sink.steps[1], 250);
+  EXPECT_GT(sink.scalePercent(0), 1.0);
+  EXPECT_LT(std::abs(sink.scalePercent(1)), 0.7);
+  EXPECT_LT(sink.keyframes[1], 1.3 * sink.keyframes[0]);
 }
 
 }  // namespace

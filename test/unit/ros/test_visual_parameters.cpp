@@ -42,6 +42,9 @@ TEST(VisualParameters, ConfigDefaultsEqualTheCoreDefaults) {
   EXPECT_DOUBLE_EQ(o.stereo.max_depth_m, core_defaults.stereo.max_depth_m);
   EXPECT_DOUBLE_EQ(o.motion.ransac_threshold_px, core_defaults.motion.ransac_threshold_px);
   EXPECT_DOUBLE_EQ(o.motion.max_condition, core_defaults.motion.max_condition);
+  EXPECT_DOUBLE_EQ(o.motion.weak_direction_weight, core_defaults.motion.weak_direction_weight);
+  EXPECT_EQ(o.straight_edge.enabled, core_defaults.straight_edge.enabled);
+  EXPECT_DOUBLE_EQ(o.straight_edge.min_contrast, core_defaults.straight_edge.min_contrast);
   EXPECT_EQ(o.keyframe.min_landmarks, core_defaults.keyframe.min_landmarks);
   EXPECT_EQ(o.frame_to_frame, core_defaults.frame_to_frame);
   EXPECT_DOUBLE_EQ(o.max_stereo_offset_s, core_defaults.max_stereo_offset_s);

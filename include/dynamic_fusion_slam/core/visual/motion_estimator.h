@@ -43,6 +43,8 @@ struct MotionEstimatorOptions {
   int coverage_cols = 4;
   double max_condition = 1e4;          ///< well-conditioning: max eigenvalue ratio of the
                                        ///< translation and rotation blocks (Schur complements)
+  double weak_direction_weight = 0.2;  ///< residual component along an observation's weak
+                                       ///< direction (if given) is scaled by this, in (0,1]
   std::string validate() const;
 };
 
@@ -80,11 +82,16 @@ class MotionEstimator {
    * @param point_cov_ref optional covariance of each point [m^2] in the reference frame; it is
    *        propagated into the pixel noise of the covariance (not into the estimate), so that
    *        triangulation error is accounted for: W_i = (sigma^2 I + J_p S_i J_p^T)^-1.
+   * @param weak_dir_cur optional unit image direction per observation along which its pixel is
+   *        unreliable (zero: none), e.g. along a straight edge the KLT window straddles; the
+   *        residual component along it is scaled by weak_direction_weight in the refinement
+   *        and its noise widened by 1 / weight^2 in the covariance.
    */
   MotionEstimate estimate(const std::vector<Vec3>& points_ref,
                           const std::vector<cv::Point2f>& pixels_cur, const PinholeIntrinsics& K,
                           const Pose3& T_ref_cur_guess = Pose3::Identity(),
-                          const std::vector<Mat3>* point_cov_ref = nullptr) const;
+                          const std::vector<Mat3>* point_cov_ref = nullptr,
+                          const std::vector<Eigen::Vector2d>* weak_dir_cur = nullptr) const;
   const MotionEstimatorOptions& options() const { return options_; }
 
  private:

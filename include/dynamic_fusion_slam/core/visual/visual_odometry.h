@@ -24,6 +24,7 @@
 #include "dynamic_fusion_slam/core/visual/keyframe_selector.h"
 #include "dynamic_fusion_slam/core/visual/motion_estimator.h"
 #include "dynamic_fusion_slam/core/visual/stereo_matcher.h"
+#include "dynamic_fusion_slam/core/visual/straight_edge.h"
 
 #include <opencv2/core.hpp>
 
@@ -45,6 +46,9 @@ struct VisualOdometryOptions {
   MotionEstimatorOptions motion;
   KeyframeSelectorOptions keyframe;
   ImageQualityOptions quality;
+  /// Landmarks on a long straight edge along their epipolar line (tested at the keyframe, the
+  /// epipolar line from the last motion) have their pixel down-weighted along the edge.
+  StraightEdgeOptions straight_edge;
   bool convert_color = true;   ///< 8-bit BGR/BGRA converted to mono; false: rejected
   bool reject_frozen = true;   ///< a frame identical to the previous one is dropped
   bool frame_to_frame = false; ///< every frame is a keyframe (re-triangulates each frame)
@@ -142,6 +146,7 @@ class VisualOdometry {
     cv::Point2f px_kf;     ///< pixel in the keyframe
     float disparity = 0.f;
     Mat3 cov_kf = Mat3::Zero();  ///< triangulation covariance in the keyframe frame [m^2]
+    Eigen::Vector2d weak_dir = Eigen::Vector2d::Zero();  ///< along a straight edge (or zero)
   };
   enum class Mode { None, Stereo, Rgbd };
 
