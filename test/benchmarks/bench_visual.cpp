@@ -4,7 +4,8 @@
 //
 // Inputs: the real EuRoC V1_01 frames (centre-cropped from 752x480 to 640x480, raw with their
 // distortion, so rectification is included) when ../shared/data is present, and a rendered
-// moving sequence (synthetic, always). Usage: bench_visual [passes=5]
+// moving sequence (synthetic, always). Usage: bench_visual [passes=5]; DFS_BENCH_STRAIGHT_EDGE=0
+// in the environment turns the straight-edge weights off (the cost they add).
 #include "dynamic_fusion_slam/core/visual/visual_odometry.h"
 
 #include "core/euroc_loader.h"
@@ -80,8 +81,10 @@ void print(const char* name, const Stats& s) {
   row("CPU time per frame", s.cpu);
 }
 
-Stats run(const v::StereoRig& rig, const v::VisualOdometryOptions& opt,
-          const std::vector<Pair>& seq, int passes) {
+Stats run(const v::StereoRig& rig, v::VisualOdometryOptions opt, const std::vector<Pair>& seq,
+          int passes) {
+  const char* edge = std::getenv("DFS_BENCH_STRAIGHT_EDGE");
+  if (edge != nullptr && std::string(edge) == "0") opt.straight_edge.enabled = false;
   Stats s;
   for (int p = 0; p < passes; ++p) {
     v::VisualOdometry vo(opt);

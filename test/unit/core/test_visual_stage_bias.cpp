@@ -42,8 +42,23 @@
 // landmark where the disparities 7 px either side, along u or v, exceed twice the centre's by
 // more than 0.3 / 0.8 px: +2.04 / +3.06 %, the crease landmarks mostly kept: the matches are too
 // noisy for it); keeping the motion estimate's outliers in the tracker +3.49 % (seed 101, 15 s).
+// The fix (straight_edge.h, MotionEstimator weak directions): a landmark whose keyframe pixel has
+// a long straight intensity step (+-30 px) along its epipolar line (from the last motion) within
+// 4.5 px and 4 deg keeps its pixel, but the residual component along the edge is weighted 0.05 in
+// the refinement. Harness stages (seed 101, 15 s; detector at min_t 6 / contrast 4): weight 0.2
+// +1.40 %, 0.05 +0.81 %, 0.01 +0.61 %; the same weights on the landmarks within 4 cm of a crease
+// (truth) +0.74 / +0.63 / +1.25 %: single runs scatter by ~0.4 %. The detector flags 72 % of the
+// crease landmarks and 22 % of the others (min_t 4 / contrast 3: 89 % and 39 %).
+// VisualOdometry itself, 20 s, seeds 101 / 202 / 37 (third test; without: +2.97 / +2.61 / +1.6 %):
+//   weight 0.05, min_t 6, contrast 4:           +1.10 / +0.86 / +0.39 %
+//   weight 0.02                                 +1.13 / +0.86 / +0.43 %
+//   weight 0.02, 8 deg                          +0.88 / +0.31 / -0.21 %
+//   weight 0.05, min_t 4, contrast 3 (default)  +0.47 / +0.21 / -0.39 %, keyframes 186 / 244 / 251
+//                                               (without 190 / 253 / 251)
+//   weight 0.02, 8 deg, min_t 4, contrast 3     +0.09 / -0.10 / -0.86 %
+// (VisualOdometry figures: test_visual_frontend_scale.cpp.) The default costs elsewhere (20 s, scenario seeds): indoor_hall -0.41 -> -0.67 %, outdoor_park
+// -0.14 -> -0.20 %, keyframes unchanged (41, 78).
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
-#include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/visual/feature_tracker.h"
 #include "dynamic_fusion_slam/core/visual/keyframe_selector.h"
@@ -450,39 +465,6 @@ class PairSink : public SimSink {
   int frame_ = 0;
 };
 
-/// The real front-end (VisualOdometry) with and without the straight-edge weights on the same
-/// frames: forward (body x) scale of the summed valid steps against the truth, keyframes.
-class FrontEndSink : public SimSink {
- public:
-  explicit FrontEndSink(const Simulator& sim) : sim_(sim) {
-    std::string why;
-    for (int k = 0; k < 2; ++k) {
-      v::VisualOdometryOptions o;
-      o.straight_edge.enabled = k == 1;
-      vo_[k] = makeSimVisualOdometry(sim.rig(), false, o, &why);
-    }
-  }
-  void onStereo(const StereoFrame& f) override {
-    for (int k = 0; k < 2; ++k) {
-      if (!vo_[k]) continue;
-      const v::VisualOdometryResult r = vo_[k]->processStereo(f.stamp, f.left, f.right);
-      keyframes[k] += r.keyframe ? 1 : 0;
-      if (!r.measurement.valid) continue;
-      const Pose3 truth = sim_.trajectory().pose(r.measurement.t_start).inverse() * sim_.trajectory().pose(r.measurement.t_end);
-      est_fwd[k] += r.measurement.pose.translation().x();
-      true_fwd[k] += truth.translation().x();
-      ++steps[k];
-    }
-  }
-  double scalePercent(int k) const { return 100.0 * (est_fwd[k] / true_fwd[k] - 1.0); }
-  std::unique_ptr<v::VisualOdometry> vo_[2];
-  int keyframes[2] = {0, 0}, steps[2] = {0, 0};
-  double est_fwd[2] = {0, 0}, true_fwd[2] = {0, 0};
-
- private:
-  const Simulator& sim_;
-};
-
 void printFlow(const char* name, const FlowScale& f) { std::printf("  %s n %d %+.3f %%", name, f.n, f.percent()); }
 
 /// Measurement runs: DFS_STAGE_SCENARIO / DFS_STAGE_SEED / DFS_STAGE_SECONDS override the
@@ -556,27 +538,3 @@ TEST(VisualStageBias, CorridorOneFrameTrackingRenderedAndWarped) {
 
 }  // namespace
 
-namespace {
-
-// The real front-end on corridor (seed 101, 15 s): the straight-edge weights remove most of the
-// forward scale bias without more keyframes (DFS_STAGE_* as above for measurement runs).
-TEST(VisualStageBias, CorridorFrontEndStraightEdgeWeights) {
-  const std::string scenario = envOr("DFS_STAGE_SCENARIO", "corridor");
-  const double seconds = std::stod(envOr("DFS_STAGE_SECONDS", "15"));
-  ScenarioOptions so = dynamic_fusion_slam::test::stereoOnlyScenario(scenario, seconds);
-  so.seed = std::stoi(envOr("DFS_STAGE_SEED", "101"));
-  Simulator sim(so);
-  FrontEndSink sink(sim);
-  ASSERT_TRUE(sink.vo_[0] && sink.vo_[1]);
-  sim.run(sink);
-  for (int k = 0; k < 2; ++k)
-    std::printf("%s seed %d, %.0f s, VisualOdometry %s: steps %d keyframes %d forward scale %+.3f %%\n", scenario.c_str(),
-                static_cast<int>(so.seed), seconds, k == 1 ? "with straight-edge weights" : "without", sink.steps[k],
-                sink.keyframes[k], sink.scalePercent(k));
-  ASSERT_GT(sink.steps[1], 250);
-  EXPECT_GT(sink.scalePercent(0), 1.0);
-  EXPECT_LT(std::abs(sink.scalePercent(1)), 0.7);
-  EXPECT_LT(sink.keyframes[1], 1.3 * sink.keyframes[0]);
-}
-
-}  // namespace

@@ -43,7 +43,7 @@ struct MotionEstimatorOptions {
   int coverage_cols = 4;
   double max_condition = 1e4;          ///< well-conditioning: max eigenvalue ratio of the
                                        ///< translation and rotation blocks (Schur complements)
-  double weak_direction_weight = 0.2;  ///< residual component along an observation's weak
+  double weak_direction_weight = 0.05;  ///< residual component along an observation's weak
                                        ///< direction (if given) is scaled by this, in (0,1]
   std::string validate() const;
 };

@@ -28,8 +28,8 @@ struct StraightEdgeOptions {
   double half_length_px = 30.0;   ///< the edge is sampled this far either side of the feature [px]
   double max_offset_px = 4.5;     ///< the edge may pass this far beside the feature [px]
   double max_angle_deg = 4.0;     ///< and this far off the epipolar direction [deg]
-  double min_contrast = 4.0;      ///< mean intensity step across the edge [grey levels]
-  double min_t = 6.0;             ///< mean step over its standard error along the edge
+  double min_contrast = 3.0;      ///< mean intensity step across the edge [grey levels]
+  double min_t = 4.0;             ///< mean step over its standard error along the edge
   double min_motion_m = 0.005;    ///< below this camera translation there is no epipolar direction [m]
   std::string validate() const;
 };
