@@ -388,7 +388,9 @@ void VisualOdometry::makeKeyframe(double t, const cv::Mat& rect, const cv::Mat& 
   for (std::size_t i = 0; i < tracks.size(); ++i) {
     if (!depth[i].ok) continue;
     Landmark lm;
-    if (options_.straight_edge.enabled) {
+    // Stereo only: with RGB-D depth the weights cost more than they gave (test_visual_rgbd_sim_drift,
+    // 320 px, depth noise 0.0015: 6.4 -> 8.6 % drift and 2 motion failures; stereo 1.9 -> 1.2 %).
+    if (options_.straight_edge.enabled && mode_ == Mode::Stereo) {
       const Eigen::Vector2d hint = epipolarDirection(tracks[i].pt, v_cur, K_, options_.straight_edge.min_motion_m);
       lm.weak_dir = straightEdgeDirection(rect, tracks[i].pt, hint, options_.straight_edge);
     }
