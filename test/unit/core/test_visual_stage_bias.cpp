@@ -57,7 +57,9 @@
 //                                               (without 190 / 253 / 251)
 //   weight 0.02, 8 deg, min_t 4, contrast 3     +0.09 / -0.10 / -0.86 %
 // (VisualOdometry figures: test_visual_frontend_scale.cpp.) The default costs elsewhere (20 s, scenario seeds): indoor_hall -0.41 -> -0.67 %, outdoor_park
-// -0.14 -> -0.20 %, keyframes unchanged (41, 78).
+// -0.14 -> -0.20 %, keyframes unchanged (41, 78); with min_t 6 / contrast 4 indoor_hall -0.52 %:
+// the texture false positives (test_visual_straight_edge) cost there. Not done: a sign-consistency
+// test along the line against them. bench_visual thread CPU: see the commit message.
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/visual/feature_tracker.h"
