@@ -1,7 +1,9 @@
 #include "dynamic_fusion_slam/core/visual/straight_edge.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 namespace dynamic_fusion_slam {
 namespace core {
@@ -14,6 +16,7 @@ std::string StraightEdgeOptions::validate() const {
   if (!(max_angle_deg >= 0.0 && max_angle_deg < 45.0)) os << "max_angle_deg must be in [0,45); ";
   if (!(min_contrast >= 0.0)) os << "min_contrast must be >= 0; ";
   if (!(min_t >= 0.0)) os << "min_t must be >= 0; ";
+  if (!(min_side_t >= 0.0)) os << "min_side_t must be >= 0; ";
   if (!(min_motion_m > 0.0)) os << "min_motion_m must be > 0; ";
   return os.str();
 }
@@ -31,14 +34,21 @@ Eigen::Vector2d epipolarDirection(const cv::Point2f& px, const Vec3& v, const Pi
 namespace {
 
 /// Bilinear intensity; false outside.
-bool sample(const cv::Mat& img, double x, double y, double* out) {
+bool sample(const cv::Mat& img, float x, float y, float* out) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
   if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return false;
-  const double fx = x - x0, fy = y - y0;
-  const uchar* r0 = img.ptr<uchar>(y0);
-  const uchar* r1 = img.ptr<uchar>(y0 + 1);
-  *out = (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+  const float fx = x - x0, fy = y - y0;
+  const uchar* r0 = img.ptr<uchar>(y0) + x0;
+  const uchar* r1 = img.ptr<uchar>(y0 + 1) + x0;
+  *out = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
   return true;
+}
+
+/// Mean of @p sum over @p n samples over its standard error (from @p sum2).
+double tStatistic(double sum, double sum2, int n) {
+  const double mean = sum / n;
+  const double var = std::max(0.0, sum2 / n - mean * mean);
+  return std::abs(mean) / std::sqrt(var / n + 1e-6);
 }
 
 }  // namespace
@@ -49,35 +59,60 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
     return Eigen::Vector2d::Zero();
   const double step_angle = 2.0 * M_PI / 180.0;
   const int n_angle = static_cast<int>(std::floor(o.max_angle_deg * M_PI / 180.0 / step_angle));
-  const double step_offset = 1.5, across = 1.5, step_along = 2.0;
+  // Lines across the edge 1.5 px apart, sampled every 2 px along it: the step at offset k is
+  // row(k + 1) - row(k - 1); the slopes beside it (kSide rows out) tell a step from a ramp.
+  const double step_offset = 1.5, step_along = 2.0;
+  constexpr int kSide = 2;
   const int n_offset = static_cast<int>(std::floor(o.max_offset_px / step_offset));
   const int n_along = static_cast<int>(std::floor(o.half_length_px / step_along));
-  const int min_samples = static_cast<int>(std::ceil(0.7 * (2 * n_along + 1)));
+  const int n_cols = 2 * n_along + 1;
+  const int half_rows = n_offset + kSide + 1;
+  const int n_rows = 2 * half_rows + 1;
+  const int min_samples = static_cast<int>(std::ceil(0.7 * n_cols));
+  std::vector<float> rows(static_cast<std::size_t>(n_rows * n_cols));
+  std::vector<char> valid(static_cast<std::size_t>(n_cols));
+  auto at = [&](int r, int j) { return rows[static_cast<std::size_t>((r + half_rows) * n_cols + j)]; };
   double best = 0.0;
   Eigen::Vector2d best_dir = Eigen::Vector2d::Zero();
   for (int a = -n_angle; a <= n_angle; ++a) {
     const double c = std::cos(a * step_angle), s = std::sin(a * step_angle);
     const Eigen::Vector2d e(c * hint.x() - s * hint.y(), s * hint.x() + c * hint.y());
     const Eigen::Vector2d n(-e.y(), e.x());
+    int cnt = 0;
+    for (int j = 0; j < n_cols; ++j) {
+      const Eigen::Vector2d q = Eigen::Vector2d(px.x, px.y) + (j - n_along) * step_along * e - half_rows * step_offset * n;
+      bool ok = true;
+      for (int r = 0; r < n_rows && ok; ++r)
+        ok = sample(mono8, static_cast<float>(q.x() + r * step_offset * n.x()), static_cast<float>(q.y() + r * step_offset * n.y()),
+                    &rows[static_cast<std::size_t>(r * n_cols + j)]);
+      valid[static_cast<std::size_t>(j)] = ok;
+      cnt += ok;
+    }
+    if (cnt < min_samples) continue;
     for (int k = -n_offset; k <= n_offset; ++k) {
-      double sum = 0.0, sum2 = 0.0;
-      int cnt = 0;
-      for (int j = -n_along; j <= n_along; ++j) {
-        const Eigen::Vector2d q = Eigen::Vector2d(px.x, px.y) + j * step_along * e + k * step_offset * n;
-        double hi = 0.0, lo = 0.0;
-        if (!sample(mono8, q.x() + across * n.x(), q.y() + across * n.y(), &hi) ||
-            !sample(mono8, q.x() - across * n.x(), q.y() - across * n.y(), &lo))
-          continue;
-        const double d = hi - lo;
+      double sum = 0.0, sum2 = 0.0, lo = 0.0, lo2 = 0.0, hi = 0.0, hi2 = 0.0;
+      for (int j = 0; j < n_cols; ++j) {
+        if (!valid[static_cast<std::size_t>(j)]) continue;
+        const double d = at(k + 1, j) - at(k - 1, j);
+        const double dl = d - (at(k + 1 - kSide, j) - at(k - 1 - kSide, j));
+        const double dh = d - (at(k + 1 + kSide, j) - at(k - 1 + kSide, j));
         sum += d;
         sum2 += d * d;
-        ++cnt;
+        lo += dl;
+        lo2 += dl * dl;
+        hi += dh;
+        hi2 += dh * dh;
       }
-      if (cnt < min_samples) continue;
       const double mean = sum / cnt;
-      const double var = std::max(0.0, sum2 / cnt - mean * mean);
-      const double t = std::abs(mean) / std::sqrt(var / cnt + 1e-6);
-      if (std::abs(mean) < o.min_contrast || t < o.min_t) continue;
+      if (std::abs(mean) < o.min_contrast) continue;
+      const double t = tStatistic(sum, sum2, cnt);
+      if (t < o.min_t) continue;
+      // A step, not a ramp: on at least one side the intensity is flat compared with the step.
+      if (o.min_side_t > 0.0) {
+        const double t_lo = lo * mean > 0.0 ? tStatistic(lo, lo2, cnt) : 0.0;
+        const double t_hi = hi * mean > 0.0 ? tStatistic(hi, hi2, cnt) : 0.0;
+        if (std::max(t_lo, t_hi) < o.min_side_t) continue;
+      }
       if (t > best) {
         best = t;
         best_dir = e;

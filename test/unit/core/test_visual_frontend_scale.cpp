@@ -1,7 +1,7 @@
 // The stereo front-end's forward scale on the simulator with and without the straight-edge
 // weights (straight_edge.h; the bias they remove and the measurements: test_visual_stage_bias.cpp):
 // the summed valid steps' forward (body x) translation against the truth, and the keyframes.
-// DFS_STAGE_SCENARIO / DFS_STAGE_SEED / DFS_STAGE_SECONDS and DFS_STAGE_EDGE_{WEIGHT,T,CONTRAST,
+// DFS_STAGE_SCENARIO / DFS_STAGE_SEED / DFS_STAGE_SECONDS and DFS_STAGE_EDGE_{WEIGHT,T,SIDE_T,CONTRAST,
 // ANGLE,LENGTH} override the run for measurements (the assertions hold for the defaults only).
 #include "dynamic_fusion_slam/core/pipeline/sim_visual.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
@@ -38,6 +38,7 @@ class FrontEndSink : public SimSink {
       o.straight_edge.enabled = k == 1;
       if (const char* w = std::getenv("DFS_STAGE_EDGE_WEIGHT")) o.motion.weak_direction_weight = std::atof(w);
       if (const char* t = std::getenv("DFS_STAGE_EDGE_T")) o.straight_edge.min_t = std::atof(t);
+      if (const char* t = std::getenv("DFS_STAGE_EDGE_SIDE_T")) o.straight_edge.min_side_t = std::atof(t);
       if (const char* c = std::getenv("DFS_STAGE_EDGE_CONTRAST")) o.straight_edge.min_contrast = std::atof(c);
       if (const char* a = std::getenv("DFS_STAGE_EDGE_ANGLE")) o.straight_edge.max_angle_deg = std::atof(a);
       if (const char* l = std::getenv("DFS_STAGE_EDGE_LENGTH")) o.straight_edge.half_length_px = std::atof(l);

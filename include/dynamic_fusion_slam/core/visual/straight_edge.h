@@ -30,6 +30,10 @@ struct StraightEdgeOptions {
   double max_angle_deg = 4.0;     ///< and this far off the epipolar direction [deg]
   double min_contrast = 3.0;      ///< mean intensity step across the edge [grey levels]
   double min_t = 4.0;             ///< mean step over its standard error along the edge
+  /// The step less the intensity slope 3 px beside the edge, on the flatter side, over its
+  /// standard error (0: off): a smooth ramp (low-frequency texture, shading) has the same slope
+  /// beside the line and is no edge.
+  double min_side_t = 4.0;
   double min_motion_m = 0.005;    ///< below this camera translation there is no epipolar direction [m]
   std::string validate() const;
 };
