@@ -59,37 +59,92 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
     return Eigen::Vector2d::Zero();
   const double step_angle = 2.0 * M_PI / 180.0;
   const int n_angle = static_cast<int>(std::floor(o.max_angle_deg * M_PI / 180.0 / step_angle));
-  // Lines across the edge 1.5 px apart, sampled every 2 px along it: the step at offset k is
-  // row(k + 1) - row(k - 1); the slopes beside it (kSide rows out) tell a step from a ramp.
+  // A strip along the hint, sampled once: rows 1.5 px apart across it, columns every 2 px along
+  // it. A line at angle a off the hint is the strip sheared by sin(a) (rows interpolated per
+  // column). The step at offset k is row(k + 1) - row(k - 1); the slopes beside it (kSide rows
+  // out) tell a step from a ramp.
   const double step_offset = 1.5, step_along = 2.0;
   constexpr int kSide = 2;
   const int n_offset = static_cast<int>(std::floor(o.max_offset_px / step_offset));
   const int n_along = static_cast<int>(std::floor(o.half_length_px / step_along));
   const int n_cols = 2 * n_along + 1;
-  const int half_rows = n_offset + kSide + 1;
+  const int max_shear = static_cast<int>(std::ceil(n_along * step_along * std::sin(n_angle * step_angle) / step_offset));
+  const int half_rows = n_offset + kSide + 1 + max_shear + 1;
   const int n_rows = 2 * half_rows + 1;
   const int min_samples = static_cast<int>(std::ceil(0.7 * n_cols));
-  std::vector<float> rows(static_cast<std::size_t>(n_rows * n_cols));
+  const Eigen::Vector2d h = hint.normalized();
+  const Eigen::Vector2d n0(-h.y(), h.x());
+  std::vector<float> strip(static_cast<std::size_t>(n_rows * n_cols));
   std::vector<char> valid(static_cast<std::size_t>(n_cols));
-  auto at = [&](int r, int j) { return rows[static_cast<std::size_t>((r + half_rows) * n_cols + j)]; };
+  int n_valid = 0;
+  const Eigen::Vector2d origin = Eigen::Vector2d(px.x, px.y) - n_along * step_along * h - half_rows * step_offset * n0;
+  const Eigen::Vector2d du = step_along * h, dv = step_offset * n0;
+  // The strip inside the image (its four corners are): no bounds check per sample.
+  const Eigen::Vector2d far = origin + (n_cols - 1) * du + (n_rows - 1) * dv;
+  auto inside = [&](const Eigen::Vector2d& p) { return p.x() >= 0.0 && p.y() >= 0.0 && p.x() < mono8.cols - 1 && p.y() < mono8.rows - 1; };
+  if (inside(origin) && inside(far) && inside(origin + (n_cols - 1) * du) && inside(origin + (n_rows - 1) * dv)) {
+    const float ux = static_cast<float>(du.x()), uy = static_cast<float>(du.y()), vx = static_cast<float>(dv.x()), vy = static_cast<float>(dv.y());
+    const std::size_t stride = mono8.step[0];
+    const uchar* base = mono8.data;
+    for (int r = 0; r < n_rows; ++r) {
+      const float x0 = static_cast<float>(origin.x()) + r * vx, y0 = static_cast<float>(origin.y()) + r * vy;
+      float* out = &strip[static_cast<std::size_t>(r * n_cols)];
+      for (int j = 0; j < n_cols; ++j) {
+        const float x = x0 + j * ux, y = y0 + j * uy;
+        const int xi = static_cast<int>(x), yi = static_cast<int>(y);
+        const float fx = x - xi, fy = y - yi;
+        const uchar* p0 = base + yi * stride + xi;
+        const uchar* p1 = p0 + stride;
+        out[j] = (1 - fy) * ((1 - fx) * p0[0] + fx * p0[1]) + fy * ((1 - fx) * p1[0] + fx * p1[1]);
+      }
+    }
+    std::fill(valid.begin(), valid.end(), 1);
+    n_valid = n_cols;
+  } else {
+    for (int j = 0; j < n_cols; ++j) {
+      const Eigen::Vector2d q = origin + j * du;
+      bool ok = true;
+      for (int r = 0; r < n_rows && ok; ++r)
+        ok = sample(mono8, static_cast<float>(q.x() + r * dv.x()), static_cast<float>(q.y() + r * dv.y()),
+                    &strip[static_cast<std::size_t>(r * n_cols + j)]);
+      valid[static_cast<std::size_t>(j)] = ok;
+      n_valid += ok;
+    }
+  }
+  if (n_valid < min_samples) return Eigen::Vector2d::Zero();
+  // Rows -(n_offset + kSide + 1) .. n_offset + kSide + 1 of the sheared strip, per column.
+  const int half_used = n_offset + kSide + 1;
+  const int n_used = 2 * half_used + 1;
+  std::vector<float> rows(static_cast<std::size_t>(n_used * n_cols));
+  std::vector<double> row_sum(static_cast<std::size_t>(n_used));
+  std::vector<int> shift(static_cast<std::size_t>(n_cols));
+  std::vector<float> frac(static_cast<std::size_t>(n_cols));
+  auto at = [&](int r, int j) { return rows[static_cast<std::size_t>((r + half_used) * n_cols + j)]; };
   double best = 0.0;
   Eigen::Vector2d best_dir = Eigen::Vector2d::Zero();
   for (int a = -n_angle; a <= n_angle; ++a) {
-    const double c = std::cos(a * step_angle), s = std::sin(a * step_angle);
-    const Eigen::Vector2d e(c * hint.x() - s * hint.y(), s * hint.x() + c * hint.y());
-    const Eigen::Vector2d n(-e.y(), e.x());
-    int cnt = 0;
+    const double sa = std::sin(a * step_angle);
     for (int j = 0; j < n_cols; ++j) {
-      const Eigen::Vector2d q = Eigen::Vector2d(px.x, px.y) + (j - n_along) * step_along * e - half_rows * step_offset * n;
-      bool ok = true;
-      for (int r = 0; r < n_rows && ok; ++r)
-        ok = sample(mono8, static_cast<float>(q.x() + r * step_offset * n.x()), static_cast<float>(q.y() + r * step_offset * n.y()),
-                    &rows[static_cast<std::size_t>(r * n_cols + j)]);
-      valid[static_cast<std::size_t>(j)] = ok;
-      cnt += ok;
+      const double shear = (j - n_along) * step_along * sa / step_offset;
+      const int i0 = static_cast<int>(std::floor(shear));
+      shift[static_cast<std::size_t>(j)] = (i0 - half_used + half_rows) * n_cols + j;
+      frac[static_cast<std::size_t>(j)] = static_cast<float>(shear - i0);
     }
-    if (cnt < min_samples) continue;
+    for (int r = 0; r < n_used; ++r) {
+      float* out = &rows[static_cast<std::size_t>(r * n_cols)];
+      double sum = 0.0;
+      for (int j = 0; j < n_cols; ++j) {
+        const float* src = &strip[static_cast<std::size_t>(r * n_cols + shift[static_cast<std::size_t>(j)])];
+        const float f = frac[static_cast<std::size_t>(j)];
+        out[j] = (1.f - f) * src[0] + f * src[n_cols];
+        if (valid[static_cast<std::size_t>(j)]) sum += out[j];
+      }
+      row_sum[static_cast<std::size_t>(r)] = sum;
+    }
     for (int k = -n_offset; k <= n_offset; ++k) {
+      // The mean step from the row sums first: most offsets end here.
+      const double step = (row_sum[static_cast<std::size_t>(k + 1 + half_used)] - row_sum[static_cast<std::size_t>(k - 1 + half_used)]) / n_valid;
+      if (std::abs(step) < o.min_contrast) continue;
       double sum = 0.0, sum2 = 0.0, lo = 0.0, lo2 = 0.0, hi = 0.0, hi2 = 0.0;
       for (int j = 0; j < n_cols; ++j) {
         if (!valid[static_cast<std::size_t>(j)]) continue;
@@ -103,19 +158,19 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
         hi += dh;
         hi2 += dh * dh;
       }
-      const double mean = sum / cnt;
+      const double mean = sum / n_valid;
       if (std::abs(mean) < o.min_contrast) continue;
-      const double t = tStatistic(sum, sum2, cnt);
+      const double t = tStatistic(sum, sum2, n_valid);
       if (t < o.min_t) continue;
       // A step, not a ramp: on at least one side the intensity is flat compared with the step.
       if (o.min_side_t > 0.0) {
-        const double t_lo = lo * mean > 0.0 ? tStatistic(lo, lo2, cnt) : 0.0;
-        const double t_hi = hi * mean > 0.0 ? tStatistic(hi, hi2, cnt) : 0.0;
+        const double t_lo = lo * mean > 0.0 ? tStatistic(lo, lo2, n_valid) : 0.0;
+        const double t_hi = hi * mean > 0.0 ? tStatistic(hi, hi2, n_valid) : 0.0;
         if (std::max(t_lo, t_hi) < o.min_side_t) continue;
       }
       if (t > best) {
         best = t;
-        best_dir = e;
+        best_dir = std::cos(a * step_angle) * h + sa * n0;
       }
     }
   }
