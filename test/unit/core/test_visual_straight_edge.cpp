@@ -1,15 +1,19 @@
 // The straight-edge test: a long intensity step through (or beside) the feature along its
-// epipolar line is found (10 of 10 here). Its weakness, measured: on this smooth texture (std 20
-// grey levels, ~4 px blobs) it also fires on 4 of 10 patches without any edge, as often with an
-// edge across the epipolar line (5 of 10: the texture) and on a short edge (+-8 of the +-30 px, 3
-// of 10): the mean step over its standard error assumes independent samples along the line,
-// which correlated texture is not (on corridor it flags 39 % of the non-crease landmarks, 89 %
-// of the crease ones). A sign-consistency test along the line is the next thing to try.
+// epipolar line is found (10 of 10 here), also on a ramp. Its weakness, measured: on this smooth
+// texture (std 20 grey levels, ~4 px blobs) it also fires on 3 of 10 patches without any edge, as
+// often with an edge across the epipolar line (5 of 10: the texture) and on a short edge (+-8 of
+// the +-30 px, 3 of 10): the mean step over its standard error assumes independent samples along
+// the line, which correlated texture is not. The side test (min_side_t: the step must stand out
+// against the slope 3 px beside it on one side) removes the ramps of shading and low-frequency
+// texture (6 -> 3 of 10 here). On fresh FAST features of the simulator (20 s, every 3rd frame,
+// hint from the true motion): corridor crease (< 2 cm) features flagged 85 -> 77 %, the others
+// (> 6 cm) 20 -> 10 %; all features indoor_hall 33 -> 19 %, outdoor_park 34 -> 21 %.
 #include "dynamic_fusion_slam/core/visual/straight_edge.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -19,8 +23,10 @@ using dynamic_fusion_slam::core::Vec3;
 namespace {
 
 /// Random blob texture (std ~20 grey levels) plus @p step added on the side n.(x - p) > 0 of the
-/// line through @p p along @p dir, over @p half_length px either side of p (0: unbounded).
-cv::Mat edgeImage(const cv::Point2f& p, const Eigen::Vector2d& dir, double step, double half_length, unsigned seed) {
+/// line through @p p along @p dir, over @p half_length px either side of p (0: unbounded), plus
+/// a ramp of @p ramp grey levels per px across the line (n.(x - p), clamped to +-60 px).
+cv::Mat edgeImage(const cv::Point2f& p, const Eigen::Vector2d& dir, double step, double half_length, unsigned seed,
+                  double ramp = 0.0) {
   cv::RNG rng(seed);
   cv::Mat noise(480 / 4, 640 / 4, CV_32FC1);
   rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
@@ -32,7 +38,8 @@ cv::Mat edgeImage(const cv::Point2f& p, const Eigen::Vector2d& dir, double step,
     for (int x = 0; x < img.cols; ++x) {
       const Eigen::Vector2d q(x - p.x, y - p.y);
       const bool side = q.dot(n) > 0.0 && (half_length <= 0.0 || std::abs(q.dot(dir)) < half_length);
-      img.at<uchar>(y, x) = cv::saturate_cast<uchar>(110.0 + 20.0 * tex.at<float>(y, x) + (side ? step : 0.0));
+      const double across = std::max(-60.0, std::min(60.0, q.dot(n)));
+      img.at<uchar>(y, x) = cv::saturate_cast<uchar>(110.0 + 20.0 * tex.at<float>(y, x) + (side ? step : 0.0) + ramp * across);
     }
   return img;
 }
@@ -45,7 +52,9 @@ TEST(VisualStraightEdge, FindsALongEdgeAlongTheEpipolarLineOnly) {
   const cv::Point2f p(400.f, 300.f);
   const Eigen::Vector2d along = Eigen::Vector2d(3.0, 1.0).normalized();
   const Eigen::Vector2d across(-along.y(), along.x());
-  int found = 0, textured = 0, crossed = 0, short_edge = 0;
+  v::StraightEdgeOptions no_side = o;
+  no_side.min_side_t = 0.0;
+  int found = 0, textured = 0, crossed = 0, short_edge = 0, ramped = 0, ramped_edge = 0, ramped_no_side = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {
     // The edge 2 px beside the feature, the hint 2 deg off it.
     const cv::Point2f beside = p + cv::Point2f(static_cast<float>(2.0 * across.x()), static_cast<float>(2.0 * across.y()));
@@ -57,10 +66,20 @@ TEST(VisualStraightEdge, FindsALongEdgeAlongTheEpipolarLineOnly) {
     textured += v::straightEdgeDirection(edgeImage(p, along, 0.0, 0.0, seed), p, along, o).squaredNorm() > 0.0;
     crossed += v::straightEdgeDirection(edge, p, across, o).squaredNorm() > 0.0;
     short_edge += v::straightEdgeDirection(edgeImage(p, along, 10.0, 8.0, seed), p, along, o).squaredNorm() > 0.0;
+    // A smooth ramp across the line (shading, low-frequency texture: 1.5 grey levels per px, a
+    // 4.5-level step over the 3 px of the test) is no edge; the same ramp with the edge on it is.
+    const cv::Mat ramp = edgeImage(p, along, 0.0, 0.0, seed, 1.5);
+    ramped += v::straightEdgeDirection(ramp, p, along, o).squaredNorm() > 0.0;
+    ramped_no_side += v::straightEdgeDirection(ramp, p, along, no_side).squaredNorm() > 0.0;
+    ramped_edge += v::straightEdgeDirection(edgeImage(beside, along, 25.0, 0.0, seed, 1.5), p, hint, o).squaredNorm() > 0.0;
   }
-  std::printf("of 10: found %d, texture only %d, across %d, short %d\n", found, textured, crossed, short_edge);
+  std::printf("of 10: found %d, texture only %d, across %d, short %d, ramp %d (without the side test %d), edge on a ramp %d\n",
+              found, textured, crossed, short_edge, ramped, ramped_no_side, ramped_edge);
   EXPECT_GE(found, 9);
-  EXPECT_LE(textured, 5);
+  EXPECT_GE(ramped_edge, 9);
+  EXPECT_LE(ramped, textured);
+  EXPECT_GE(ramped_no_side, ramped + 3);
+  EXPECT_LE(textured, 3);
   EXPECT_LE(crossed, textured + 2);
   EXPECT_LE(short_edge, 5);
   // No hint (no motion), disabled or a wrong image: nothing.
