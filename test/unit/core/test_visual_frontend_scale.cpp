@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 using namespace dynamic_fusion_slam::core;
 using namespace dynamic_fusion_slam::core::sim;
@@ -66,25 +67,37 @@ class FrontEndSink : public SimSink {
   const Simulator& sim_;
 };
 
-// The real front-end on corridor (seed 101, 20 s): the straight-edge weights remove most of the
-// forward scale bias without more keyframes (DFS_STAGE_* for measurement runs).
+// The real front-end on corridor (seeds 101, 202, 37; 20 s each): the straight-edge weights
+// remove most of the forward scale bias without more keyframes. Single runs scatter by ~0.7 %
+// (seeds 5-8 with the same detector: +0.71 / +0.41 / +0.10 / -0.50 %, without +4.26 / +2.97 /
+// +1.69 / +1.82 %), hence the mean of three. DFS_STAGE_SEED runs one seed (measurements).
 TEST(VisualFrontEndScale, CorridorStraightEdgeWeights) {
   const std::string scenario = envOr("DFS_STAGE_SCENARIO", "corridor");
   const double seconds = std::stod(envOr("DFS_STAGE_SECONDS", "20"));
-  ScenarioOptions so = dynamic_fusion_slam::test::stereoOnlyScenario(scenario, seconds);
-  so.seed = std::stoi(envOr("DFS_STAGE_SEED", "101"));
-  Simulator sim(so);
-  FrontEndSink sink(sim);
-  ASSERT_TRUE(sink.vo_[0] && sink.vo_[1]);
-  sim.run(sink);
-  for (int k = 0; k < 2; ++k)
-    std::printf("%s seed %d, %.0f s, VisualOdometry %s: steps %d keyframes %d forward scale %+.3f %%\n", scenario.c_str(),
-                static_cast<int>(so.seed), seconds, k == 1 ? "with straight-edge weights" : "without", sink.steps[k],
-                sink.keyframes[k], sink.scalePercent(k));
-  ASSERT_GT(sink.steps[1], 250);
-  EXPECT_GT(sink.scalePercent(0), 1.0);
-  EXPECT_LT(std::abs(sink.scalePercent(1)), 0.7);
-  EXPECT_LT(sink.keyframes[1], 1.3 * sink.keyframes[0]);
+  std::vector<int> seeds = {101, 202, 37};
+  if (std::getenv("DFS_STAGE_SEED") != nullptr) seeds = {std::stoi(envOr("DFS_STAGE_SEED", "101"))};
+  double mean[2] = {0.0, 0.0};
+  for (const int seed : seeds) {
+    ScenarioOptions so = dynamic_fusion_slam::test::stereoOnlyScenario(scenario, seconds);
+    so.seed = seed;
+    Simulator sim(so);
+    FrontEndSink sink(sim);
+    ASSERT_TRUE(sink.vo_[0] && sink.vo_[1]);
+    sim.run(sink);
+    for (int k = 0; k < 2; ++k) {
+      std::printf("%s seed %d, %.0f s, VisualOdometry %s: steps %d keyframes %d forward scale %+.3f %%\n", scenario.c_str(),
+                  seed, seconds, k == 1 ? "with straight-edge weights" : "without", sink.steps[k], sink.keyframes[k],
+                  sink.scalePercent(k));
+      mean[k] += sink.scalePercent(k) / seeds.size();
+    }
+    ASSERT_GT(sink.steps[1], 250);
+    EXPECT_GT(sink.scalePercent(0), 1.0) << "seed " << seed;
+    EXPECT_LT(sink.scalePercent(1), sink.scalePercent(0) - 1.0) << "seed " << seed;
+    EXPECT_LT(sink.keyframes[1], 1.3 * sink.keyframes[0]) << "seed " << seed;
+  }
+  std::printf("mean forward scale without %+.3f %%, with the weights %+.3f %%\n", mean[0], mean[1]);
+  EXPECT_LT(std::abs(mean[1]), 1.0);
+  EXPECT_LT(std::abs(mean[1]), 0.4 * mean[0]);
 }
 
 }  // namespace

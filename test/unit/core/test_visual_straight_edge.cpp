@@ -5,9 +5,10 @@
 // the +-30 px, 3 of 10): the mean step over its standard error assumes independent samples along
 // the line, which correlated texture is not. The side test (min_side_t: the step must stand out
 // against the slope 3 px beside it on one side) removes the ramps of shading and low-frequency
-// texture (6 -> 3 of 10 here). On fresh FAST features of the simulator (20 s, every 3rd frame,
-// hint from the true motion): corridor crease (< 2 cm) features flagged 85 -> 77 %, the others
-// (> 6 cm) 20 -> 10 %; all features indoor_hall 33 -> 19 %, outdoor_park 34 -> 21 %.
+// texture (6 -> 3 of 10 here). Simulator, 20 s, hint from the true motion, flagged without ->
+// with the side test: corridor (seed 101, a KLT tracker topped up every 2nd frame) crease
+// (< 2 cm) features 85 -> 77 %, the others (> 6 cm) 20 -> 10 %; fresh FAST features every 3rd
+// frame (seed 101) indoor_hall 33 -> 19 %, outdoor_park 34 -> 21 %.
 #include "dynamic_fusion_slam/core/visual/straight_edge.h"
 
 #include <gtest/gtest.h>
