@@ -58,8 +58,15 @@
 //   weight 0.02, 8 deg, min_t 4, contrast 3     +0.09 / -0.10 / -0.86 %
 // (VisualOdometry figures: test_visual_frontend_scale.cpp.) The default costs elsewhere (20 s, scenario seeds): indoor_hall -0.41 -> -0.67 %, outdoor_park
 // -0.14 -> -0.20 %, keyframes unchanged (41, 78); with min_t 6 / contrast 4 indoor_hall -0.52 %:
-// the texture false positives (test_visual_straight_edge) cost there. Not done: a sign-consistency
-// test along the line against them. bench_visual thread CPU: see the commit message.
+// the texture false positives (test_visual_straight_edge) cost there. Block-wise sign consistency
+// along the line (6 blocks) cut them but lost half the crease landmarks; the side test
+// (min_side_t 4: the step against the slope 3 px beside it, which ramps of shading and
+// low-frequency texture share) keeps most: this harness (seed 101, 15 s) flags 78 % of the crease
+// landmarks and 26 % of the others (before 89 / 39 %), edge-weights stage +0.39 % (before +1.18 %).
+// VisualOdometry 20 s: corridor 101 / 202 / 37 +1.64 / +1.01 / -0.41 % (single runs scatter by
+// ~0.7 %; seeds 5-8 +0.71 / +0.41 / +0.10 / -0.50 %), indoor_hall seeds 11 / 12 / 13 -0.49 / -0.53
+// / -0.24 % (without -0.41 / -0.63 / -0.21), outdoor_park 23 / 24 / 25 -0.10 / -0.30 / -0.60 %
+// (without -0.14 / -0.26 / -0.49).
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 #include "dynamic_fusion_slam/core/visual/feature_tracker.h"
@@ -539,4 +546,3 @@ TEST(VisualStageBias, CorridorOneFrameTrackingRenderedAndWarped) {
 }
 
 }  // namespace
-
