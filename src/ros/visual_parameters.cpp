@@ -94,6 +94,8 @@ void applyVisualConfig(const dynamic_fusion_slam::VisualConfig& c,
   o.motion.weak_direction_weight = c.weak_direction_weight;
   o.straight_edge.enabled = c.straight_edge_weights;
   o.straight_edge.min_contrast = c.straight_edge_min_contrast;
+  o.straight_edge.min_t = c.straight_edge_min_t;
+  o.straight_edge.min_side_t = c.straight_edge_min_side_t;
   o.max_speed_mps = c.max_speed_mps;
   o.max_rotation_rate = c.max_rotation_rate;
   o.covariance_scale_translation = c.covariance_scale_translation;

@@ -45,6 +45,8 @@ TEST(VisualParameters, ConfigDefaultsEqualTheCoreDefaults) {
   EXPECT_DOUBLE_EQ(o.motion.weak_direction_weight, core_defaults.motion.weak_direction_weight);
   EXPECT_EQ(o.straight_edge.enabled, core_defaults.straight_edge.enabled);
   EXPECT_DOUBLE_EQ(o.straight_edge.min_contrast, core_defaults.straight_edge.min_contrast);
+  EXPECT_DOUBLE_EQ(o.straight_edge.min_t, core_defaults.straight_edge.min_t);
+  EXPECT_DOUBLE_EQ(o.straight_edge.min_side_t, core_defaults.straight_edge.min_side_t);
   EXPECT_EQ(o.keyframe.min_landmarks, core_defaults.keyframe.min_landmarks);
   EXPECT_EQ(o.frame_to_frame, core_defaults.frame_to_frame);
   EXPECT_DOUBLE_EQ(o.max_stereo_offset_s, core_defaults.max_stereo_offset_s);
