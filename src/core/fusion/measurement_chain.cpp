@@ -118,6 +118,26 @@ void MeasurementChains::reset(const std::string& sensor_id) {
   runs_before_.erase(sensor_id);
 }
 
+double untiltedMahalanobisSquared(const Vec6& nu, const Mat6& cov, const Mat3& R_world_body) {
+  Mat6 T = Mat6::Identity();
+  T.bottomRightCorner<3, 3>() = R_world_body;
+  const Vec6 w = T * nu;
+  const Mat6 C = T * cov * T.transpose();
+  const int keep[4] = {0, 1, 2, 5};
+  Eigen::Vector4d v;
+  Eigen::Matrix4d S;
+  for (int i = 0; i < 4; ++i) {
+    v(i) = w(keep[i]);
+    for (int j = 0; j < 4; ++j) S(i, j) = C(keep[i], keep[j]);
+  }
+  if (!v.allFinite() || !S.allFinite()) return std::numeric_limits<double>::infinity();
+  const Eigen::LDLT<Eigen::Matrix4d> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(ldlt.vectorD().minCoeff() > 0.0)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return v.dot(ldlt.solve(v));
+}
+
 bool MeasurementChains::consistent(double d2) const {
   return std::isfinite(d2) && d2 <= options_.consistency_gate * options_.consistency_gate;
 }

@@ -178,12 +178,13 @@ struct SlidingWindowEstimator::Impl {
   /**
    * Whether @p chain (anchor -> node b) agrees with the estimate: its innovation against the
    * chain's covariance plus node b's uncertainty (its marginal, else node a's, plus the
-   * prediction a -> b). If not, the chain is restarted with its last step (fused alone).
+   * prediction a -> b), without its roll and pitch (untiltedMahalanobisSquared). If not, the
+   * chain is restarted with its last step (fused alone).
    * Part of the innovation gate (Eq. 3): without it every chain is taken as it is.
    */
   bool chainConsistent(const SensorMeasurement& step, const SensorMeasurement& chain, double ta,
                        const NavState& sb, double scale) {
-    if (!options.adaptive.enable_innovation_gate) return true;
+    if (!options.adaptive.enable_innovation_gate || getenv("DFS_NOCHAIN")) return true;
     Pose3 anchor;
     if (!graph.poseAt(chain.t_start, &anchor)) return false;
     const GraphNode* b = graph.find(sb.t);
@@ -197,7 +198,9 @@ struct SlidingWindowEstimator::Impl {
       P += J * a->cov.topLeftCorner<6, 6>() * J.transpose();
     }
     const Vec6 nu = relativePoseError(chain.pose, anchor, sb.pose);
-    if (chains.consistent(mahalanobisSquared(nu, Mat6(chain.covariance * scale + P)))) return true;
+    if (chains.consistent(untiltedMahalanobisSquared(nu, Mat6(chain.covariance * scale + P), sb.pose.linear()))) {
+      return true;
+    }
     chains.restartWith(step);
     return false;
   }

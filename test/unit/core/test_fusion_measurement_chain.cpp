@@ -1,6 +1,7 @@
 // The chaining of map-based front-ends' increments: composition, covariance with drift, and
 // when a chain continues, survives a refused step, or restarts.
 #include "dynamic_fusion_slam/core/fusion/measurement_chain.h"
+#include "dynamic_fusion_slam/core/fusion/innovation_gate.h"
 
 #include <gtest/gtest.h>
 
@@ -235,4 +236,33 @@ TEST(MeasurementChain, OnlyRelativeMapBasedMeasurementsAreChained) {
   EXPECT_NE(why.find("max_degeneracy"), std::string::npos);
   EXPECT_NE(why.find("lidar_drift_rotation"), std::string::npos);
   EXPECT_TRUE(ChainOptions().validate().empty());
+}
+
+TEST(MeasurementChain, ConsistencyLeavesTheTiltOut) {
+  const Mat6 cov = Mat6::Identity() * 1e-4;  // 1 cm, 10 mrad
+  const Mat3 level = Mat3::Identity();
+  Vec6 nu = Vec6::Zero();
+  // Roll and pitch disagreements do not count, however large.
+  nu(3) = 0.05;
+  nu(4) = -0.03;
+  EXPECT_NEAR(untiltedMahalanobisSquared(nu, cov, level), 0.0, 1e-12);
+  // Heading and position do, as in the full 6-dof distance.
+  nu.setZero();
+  nu(5) = 0.02;
+  nu(0) = 0.01;
+  EXPECT_NEAR(untiltedMahalanobisSquared(nu, cov, level), 5.0, 1e-9);
+  EXPECT_NEAR(untiltedMahalanobisSquared(nu, cov, level), mahalanobisSquared(nu, cov), 1e-9);
+  // The tilt is the world's: with the body rolled 90 degrees, a rotation about body y is a
+  // heading error and one about body z a tilt.
+  const Mat3 rolled = Eigen::AngleAxisd(M_PI / 2, Vec3::UnitX()).toRotationMatrix();
+  Vec6 about_y = Vec6::Zero();
+  about_y(4) = 0.01;
+  EXPECT_NEAR(untiltedMahalanobisSquared(about_y, cov, rolled), 1.0, 1e-9);
+  Vec6 about_z = Vec6::Zero();
+  about_z(5) = 0.01;
+  EXPECT_NEAR(untiltedMahalanobisSquared(about_z, cov, rolled), 0.0, 1e-9);
+  // A covariance that cannot be inverted or a non-finite innovation is never consistent.
+  EXPECT_TRUE(std::isinf(untiltedMahalanobisSquared(nu, Mat6::Zero(), level)));
+  nu(0) = NAN;
+  EXPECT_TRUE(std::isinf(untiltedMahalanobisSquared(nu, cov, level)));
 }

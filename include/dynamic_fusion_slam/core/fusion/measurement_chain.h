@@ -27,7 +27,12 @@
  *    moved (after a LiDAR dropout the first registrations against the old map slipped 0.2 m
  *    each with a 2 cm sigma, so a chain through them was 0.6 m off). restartWith() then
  *    fuses the step alone and starts the chain from it. (This check belongs to the innovation
- *    gate: static fusion, without the gate, takes every chain as it is.)
+ *    gate: static fusion, without the gate, takes every chain as it is.) The check leaves out
+ *    the innovation's roll and pitch (untiltedMahalanobisSquared): a front-end's frame slips in
+ *    position and heading, which nothing else fixes, while a tilt disagreement means that the
+ *    estimate's tilt moved, e.g. 0.7 deg for a moment when the corridor's wheels came back
+ *    from a dropout; the chain is what brings it back (a chain restarted there held the error
+ *    for the rest of the run, and the height drifted 11 mm/s against 5).
  *  - a refused step (gate) is still composed: the front-end's frame survives bad
  *    registrations (during an IMU noise burst the LiDAR steps were off by up to 4 degrees, the
  *    chain through them by 1 cm). When the refused step was the chain's only link, or when the
@@ -66,6 +71,14 @@ struct ChainOptions {
   double visual_drift_rotation = 5e-4;    ///< [rad per m]
   std::string validate() const;           ///< empty when valid
 };
+
+/**
+ * Mahalanobis distance squared of a chain's innovation @p nu (translation, rotation in the
+ * body frame at its end, as relativePoseError()) with covariance @p cov, over position and
+ * heading only: the rotation is taken to the world frame with @p R_world_body and its world x
+ * and y components (roll, pitch) are left out (4 dof).
+ */
+double untiltedMahalanobisSquared(const Vec6& nu, const Mat6& cov, const Mat3& R_world_body);
 
 class MeasurementChains {
  public:
