@@ -257,6 +257,7 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
   const double sigma2 = options_.min_pixel_sigma * options_.min_pixel_sigma;
   double chi2 = 0.0;
   Mat6 H = Mat6::Zero();
+  Mat6 H_geometry = Mat6::Zero();  // the same without the weak directions: the scene's geometry
   const Pose3 T_cr = T.inverse();
   const Mat3 R_cr = T_cr.linear();
   for (int i = 0; i < n; ++i) {
@@ -275,9 +276,13 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
       C += Jpt * (*point_cov_ref)[idx[i]] * Jpt.transpose();
     }
     const Eigen::Vector2d e = weakOf(i);
-    if (e.squaredNorm() > 0.0) C += (1.0 / (ww * ww) - 1.0) * sigma2 * e * e.transpose();
+    if (e.squaredNorm() > 0.0) {
+      H_geometry += J.transpose() * C.inverse() * J;
+      C += (1.0 / (ww * ww) - 1.0) * sigma2 * e * e.transpose();
+    }
     const Eigen::Matrix2d W = C.inverse();
     H += J.transpose() * W * J;
+    if (e.squaredNorm() == 0.0) H_geometry += J.transpose() * W * J;
     const cv::Point2d pr = K.project(z);
     const Eigen::Vector2d r(pr.x - px[i].x, pr.y - px[i].y);
     chi2 += r.dot(W * r);
@@ -305,8 +310,17 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
     const double rmin = std::max(er.eigenvalues()(0), 1e-300);
     const double ct = et.eigenvalues()(2) / tmin, cr = er.eigenvalues()(2) / rmin;
     est.condition = std::max(ct, cr);
-    est.degeneracy = 1.0 - std::sqrt(tmin / et.eigenvalues()(2));
-    est.degenerate_direction = et.eigenvectors().col(0).normalized();
+    // Degeneracy is the landmarks' geometry (few, or all in a line), without the weak
+    // directions: those are a noise model already in the covariance, and as a degeneracy the
+    // fusion widened the same direction again and the stereo lost its forward information:
+    // bench_fusion corridor adaptive 0.088 -> 0.078 m, outdoor_park IMU+stereo 0.193 -> 0.141).
+    const Mat3 Gtt = H_geometry.block<3, 3>(0, 0), Gtr = H_geometry.block<3, 3>(0, 3),
+               Grr = H_geometry.block<3, 3>(3, 3);
+    Eigen::SelfAdjointEigenSolver<Mat3> eg(Mat3(Gtt - Gtr * Grr.ldlt().solve(Gtr.transpose())));
+    const double gmin = std::max(eg.eigenvalues()(0), 1e-300);
+    const double gmax = std::max(eg.eigenvalues()(2), gmin);
+    est.degeneracy = std::min(1.0, std::max(0.0, 1.0 - std::sqrt(gmin / gmax)));
+    est.degenerate_direction = eg.eigenvectors().col(0).normalized();
     est.covariance = est.information.ldlt().solve(Mat6::Identity());
     est.covariance = 0.5 * (est.covariance + est.covariance.transpose());
     if (!(est.condition <= options_.max_condition))

@@ -229,3 +229,28 @@ TEST(VisualMotionEstimator, WeakDirectionsDownWeightTheBiasedComponent) {
   o.weak_direction_weight = 0.0;
   EXPECT_FALSE(o.validate().empty());
 }
+
+// Weak directions are a noise model: they widen the covariance along them, but the reported
+// degeneracy (the fusion widens the degenerate direction once more) stays the landmarks'
+// geometry.
+TEST(VisualMotionEstimator, WeakDirectionsWidenTheCovarianceNotTheDegeneracy) {
+  const Pose3 truth = vs::poseYaw(0.02, Vec3(0.02, -0.01, 0.25));
+  const Problem p = makeProblem(truth, 0.2, 0.0, 7);
+  const v::PinholeIntrinsics K = vs::testIntrinsics();
+  std::vector<Eigen::Vector2d> weak(p.px.size(), Eigen::Vector2d::Zero());
+  for (std::size_t i = 0; i < p.px.size(); ++i) {
+    const Eigen::Vector2d d(p.px[i].x - K.cx, p.px[i].y - K.cy);
+    if (d.norm() > 20.0) weak[i] = d.normalized();  // every one radial: forward is weak
+  }
+  const v::MotionEstimator est;
+  const v::MotionEstimate plain = est.estimate(p.pts, p.px, K);
+  const v::MotionEstimate weighted = est.estimate(p.pts, p.px, K, Pose3::Identity(), nullptr, &weak);
+  ASSERT_TRUE(plain.well_conditioned) << plain.reason;
+  ASSERT_TRUE(weighted.well_conditioned) << weighted.reason;
+  std::printf("forward sigma plain %.4f weak %.4f m, degeneracy plain %.3f weak %.3f\n",
+              std::sqrt(plain.covariance(2, 2)), std::sqrt(weighted.covariance(2, 2)), plain.degeneracy,
+              weighted.degeneracy);
+  EXPECT_GT(weighted.covariance(2, 2), 2.0 * plain.covariance(2, 2));
+  EXPECT_NEAR(weighted.degeneracy, plain.degeneracy, 0.05);
+  EXPECT_GT(std::abs(weighted.degenerate_direction.dot(plain.degenerate_direction)), 0.95);
+}
