@@ -152,7 +152,7 @@ struct SlidingWindowEstimator::Impl {
 
   /// Current weights of the sensors that report. A Failed sensor is left out: its factors
   /// still in the window keep the weight they had (a timeout must not retract the measurements
-  /// made before it; zeroing them made the corridor's state jump by 0.2 m at a wheel dropout).
+  /// made before it; zeroing them made the corridor's state jump by 0.1 m at a wheel dropout).
   std::map<std::string, double> weights() const {
     std::map<std::string, double> w;
     for (const auto& s : status.sensors) {
@@ -184,7 +184,7 @@ struct SlidingWindowEstimator::Impl {
    */
   bool chainConsistent(const SensorMeasurement& step, const SensorMeasurement& chain, double ta,
                        const NavState& sb, double scale) {
-    if (!options.adaptive.enable_innovation_gate || getenv("DFS_NOCHAIN")) return true;
+    if (!options.adaptive.enable_innovation_gate) return true;
     Pose3 anchor;
     if (!graph.poseAt(chain.t_start, &anchor)) return false;
     const GraphNode* b = graph.find(sb.t);
@@ -198,9 +198,8 @@ struct SlidingWindowEstimator::Impl {
       P += J * a->cov.topLeftCorner<6, 6>() * J.transpose();
     }
     const Vec6 nu = relativePoseError(chain.pose, anchor, sb.pose);
-    if (chains.consistent(untiltedMahalanobisSquared(nu, Mat6(chain.covariance * scale + P), sb.pose.linear()))) {
-      return true;
-    }
+    const Mat6 S = chain.covariance * scale + P;
+    if (chains.consistent(untiltedMahalanobisSquared(nu, S, sb.pose.linear()))) return true;
     chains.restartWith(step);
     return false;
   }
