@@ -1,5 +1,7 @@
 #include "dynamic_fusion_slam/core/fusion/measurement_chain.h"
 
+#include "dynamic_fusion_slam/core/fusion/innovation_gate.h"
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -124,18 +126,13 @@ double untiltedMahalanobisSquared(const Vec6& nu, const Mat6& cov, const Mat3& R
   const Vec6 w = T * nu;
   const Mat6 C = T * cov * T.transpose();
   const int keep[4] = {0, 1, 2, 5};
-  Eigen::Vector4d v;
-  Eigen::Matrix4d S;
+  Eigen::VectorXd v(4);
+  Eigen::MatrixXd S(4, 4);
   for (int i = 0; i < 4; ++i) {
     v(i) = w(keep[i]);
     for (int j = 0; j < 4; ++j) S(i, j) = C(keep[i], keep[j]);
   }
-  if (!v.allFinite() || !S.allFinite()) return std::numeric_limits<double>::infinity();
-  const Eigen::LDLT<Eigen::Matrix4d> ldlt(S);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(ldlt.vectorD().minCoeff() > 0.0)) {
-    return std::numeric_limits<double>::infinity();
-  }
-  return v.dot(ldlt.solve(v));
+  return mahalanobisSquared(v, S);
 }
 
 bool MeasurementChains::consistent(double d2) const {

@@ -262,7 +262,10 @@ TEST(MeasurementChain, ConsistencyLeavesTheTiltOut) {
   about_z(5) = 0.01;
   EXPECT_NEAR(untiltedMahalanobisSquared(about_z, cov, rolled), 0.0, 1e-9);
   // A covariance that cannot be inverted or a non-finite innovation is never consistent.
-  EXPECT_TRUE(std::isinf(untiltedMahalanobisSquared(nu, Mat6::Zero(), level)));
+  MeasurementChains chains;
+  EXPECT_TRUE(std::isnan(untiltedMahalanobisSquared(nu, Mat6::Zero(), level)));
+  EXPECT_FALSE(chains.consistent(untiltedMahalanobisSquared(nu, Mat6::Zero(), level)));
   nu(0) = NAN;
-  EXPECT_TRUE(std::isinf(untiltedMahalanobisSquared(nu, cov, level)));
+  EXPECT_TRUE(std::isnan(untiltedMahalanobisSquared(nu, cov, level)));
+  EXPECT_FALSE(chains.consistent(untiltedMahalanobisSquared(nu, cov, level)));
 }

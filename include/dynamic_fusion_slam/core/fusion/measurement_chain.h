@@ -76,7 +76,8 @@ struct ChainOptions {
  * Mahalanobis distance squared of a chain's innovation @p nu (translation, rotation in the
  * body frame at its end, as relativePoseError()) with covariance @p cov, over position and
  * heading only: the rotation is taken to the world frame with @p R_world_body and its world x
- * and y components (roll, pitch) are left out (4 dof).
+ * and y components (roll, pitch) are left out (4 dof). NaN as mahalanobisSquared() does (a
+ * non-finite innovation, a covariance that is not positive definite): never consistent.
  */
 double untiltedMahalanobisSquared(const Vec6& nu, const Mat6& cov, const Mat3& R_world_body);
 
