@@ -33,14 +33,17 @@ Eigen::Vector2d epipolarDirection(const cv::Point2f& px, const Vec3& v, const Pi
 
 namespace {
 
+/// Bilinear intensity between the pixel @p p0 and its right, lower and lower-right neighbours.
+inline float bilinear(const uchar* p0, std::size_t stride, float fx, float fy) {
+  const uchar* p1 = p0 + stride;
+  return (1 - fy) * ((1 - fx) * p0[0] + fx * p0[1]) + fy * ((1 - fx) * p1[0] + fx * p1[1]);
+}
+
 /// Bilinear intensity; false outside.
 bool sample(const cv::Mat& img, float x, float y, float* out) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
   if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return false;
-  const float fx = x - x0, fy = y - y0;
-  const uchar* r0 = img.ptr<uchar>(y0) + x0;
-  const uchar* r1 = img.ptr<uchar>(y0 + 1) + x0;
-  *out = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+  *out = bilinear(img.ptr<uchar>(y0) + x0, img.step[0], x - x0, y - y0);
   return true;
 }
 
@@ -92,10 +95,7 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
       for (int j = 0; j < n_cols; ++j) {
         const float x = x0 + j * ux, y = y0 + j * uy;
         const int xi = static_cast<int>(x), yi = static_cast<int>(y);
-        const float fx = x - xi, fy = y - yi;
-        const uchar* p0 = base + yi * stride + xi;
-        const uchar* p1 = p0 + stride;
-        out[j] = (1 - fy) * ((1 - fx) * p0[0] + fx * p0[1]) + fy * ((1 - fx) * p1[0] + fx * p1[1]);
+        out[j] = bilinear(base + yi * stride + xi, stride, x - xi, y - yi);
       }
     }
     std::fill(valid.begin(), valid.end(), 1);
