@@ -8,15 +8,18 @@
 // initial state and is evaluated against the ground truth at 20 Hz (the camera rate: recovery
 // is counted in camera frames) with SE(3) alignment.
 //
-//   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b,...] [--trace]
-//                [--cache DIR] [--set NAME=VALUE ...]
+//   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--seeds N] [--configs a,b,...]
+//                [--trace] [--cache DIR] [--set NAME=VALUE ...]
 //                [--trace-fine FROM TO] [--tum DIR]
 // (--trace: once per second the error, the mode and every sensor's weight and state;
-//  --trace-fine: the same, every 0.1 s between FROM and TO [s];
+//  --trace-fine: the same, every 0.1 s between FROM and TO [s], with the score parts;
 //  --cache: keep each scenario's recorded inputs in DIR/<name>_<duration>s.log and reuse them,
 //  for repeated experiments on the estimator alone; delete the file after front-end changes;
 //  --set: an estimator parameter, e.g. chain_span=10 or enable_complexity=0, see applySetting;
-//  --tum: write DIR/<scenario>_<config>.tum and DIR/<scenario>_gt.tum for offline analysis)
+//  --tum: write DIR/<scenario>_<config>.tum and DIR/<scenario>_gt.tum for offline analysis;
+//  --seeds N: each scenario also with its seed + 1 .. + N-1 (other noise and world details,
+//  named <name>_seed<seed>), then the ATE over the seeds: one recording's ATE moves by 10-20%
+//  with the noise, more than some of the differences the claims are about)
 // Prints one table per scenario and a summary with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
@@ -174,11 +177,18 @@ void printTrace(const ReplayResult& r, const Trajectory& gt, double fine_from, d
                               [](const StampedPose& p, double x) { return p.t < x; });
     if (g == gt.end() || r.trajectory.empty()) continue;
     const double err = (r.trajectory[k].pose.translation() - g->pose.translation()).norm();
+    const bool fine = st.t >= fine_from && st.t < fine_to;
     std::printf("  t %6.1f err %7.3f %-12s", st.t, err, fusionModeName(st.mode));
     for (const auto& s : st.sensors) {
       std::printf(" %s %.2f %s%s", s.sensor_id.c_str(), s.weight, sensorStateName(s.state),
                   s.gated ? "(gated)" : "");
       if (s.kind != SensorKind::Imu) std::printf(" %d/%d", s.accepted, s.rejected);
+      // In the fine window also the score S and its parts (Mahalanobis, entropy, failure),
+      // the mutual information and the complexity beta.
+      if (fine) {
+        std::printf(" [S %.2f m %.2f e %.2f f %.2f mi %.2f b %.2f]", s.score, s.score_mahalanobis,
+                    s.score_entropy, s.score_failure, s.mutual_information, s.complexity_beta);
+      }
     }
     std::printf("\n");
   }
@@ -288,6 +298,64 @@ void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory
   }
 }
 
+/// Over the seeds of each scenario: per configuration the mean and standard deviation of the
+/// ATE and the worst recovery of any seed, then the reduction of adaptive fusion against each
+/// baseline from the mean ATEs and per seed.
+using RowsBySeed = std::vector<std::pair<std::string, std::vector<std::vector<Row>>>>;
+
+void printSeedSummary(const RowsBySeed& by_seed) {
+  std::printf("\n== over seeds: ATE mean +- std [m] (worst recovery of any seed [frames]); "
+              "reduction 1 - adaptive / baseline of the means (per seed)\n");
+  for (const auto& sc : by_seed) {
+    std::vector<std::string> names;
+    for (const auto& rows : sc.second)
+      for (const auto& r : rows)
+        if (std::find(names.begin(), names.end(), r.name) == names.end()) names.push_back(r.name);
+    std::map<std::string, std::vector<double>> ate;  // per config, per seed (NAN: missing)
+    std::map<std::string, int> worst;
+    std::map<std::string, bool> unrecovered;
+    for (const auto& rows : sc.second) {
+      for (const auto& n : names) {
+        double v = NAN;
+        for (const auto& r : rows) {
+          if (r.name != n || !r.error.empty()) continue;
+          v = r.ate;
+          worst[n] = std::max(worst[n], r.worst_recovery);
+          if (r.recovered < r.faults) unrecovered[n] = true;
+        }
+        ate[n].push_back(v);
+      }
+    }
+    std::printf("%s (%zu seeds)\n", sc.first.c_str(), sc.second.size());
+    auto mean = [](const std::vector<double>& v) {
+      double s = 0.0;
+      int n = 0;
+      for (double x : v)
+        if (std::isfinite(x)) s += x, ++n;
+      return n ? s / n : NAN;
+    };
+    for (const auto& n : names) {
+      const std::vector<double>& v = ate[n];
+      const double m = mean(v);
+      double ss = 0.0;
+      int cnt = 0;
+      for (double x : v)
+        if (std::isfinite(x)) ss += (x - m) * (x - m), ++cnt;
+      const double sd = cnt > 1 ? std::sqrt(ss / (cnt - 1)) : 0.0;
+      std::printf("  %-28s %.3f +- %.3f (worst %d%s)", n.c_str(), m, sd, worst[n],
+                  unrecovered[n] ? ", a fault never recovered" : "");
+      if (n != "adaptive" && ate.count("adaptive")) {
+        std::printf("  adaptive %+.0f%% (", 100.0 * (1.0 - mean(ate["adaptive"]) / m));
+        for (std::size_t k = 0; k < v.size(); ++k) {
+          std::printf("%s%+.0f%%", k ? " " : "", 100.0 * (1.0 - ate["adaptive"][k] / v[k]));
+        }
+        std::printf(")");
+      }
+      std::printf("\n");
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -298,6 +366,7 @@ int main(int argc, char** argv) {
   std::string cache, tum_dir;
   std::vector<std::string> sets;
   double fine_from = 0.0, fine_to = 0.0;
+  int seeds = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--duration" && i + 1 < argc) {
@@ -313,6 +382,12 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--cache" && i + 1 < argc) {
       cache = argv[++i];
+    } else if (a == "--seeds" && i + 1 < argc) {
+      seeds = std::atoi(argv[++i]);
+      if (seeds < 1 || seeds > 100) {
+        std::fprintf(stderr, "--seeds %s not in [1, 100]\n", argv[i]);
+        return 2;
+      }
     } else if (a == "--tum" && i + 1 < argc) {
       tum_dir = argv[++i];
     } else if (a == "--trace") {
@@ -326,7 +401,7 @@ int main(int argc, char** argv) {
       std::string item;
       while (std::getline(ss, item, ',')) only.push_back(item);
     } else {
-      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--configs a,b] [--trace] [--trace-fine FROM TO] [--cache DIR] [--set NAME=VALUE ...] [--tum DIR]\n");
+      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--seeds N] [--configs a,b] [--trace] [--trace-fine FROM TO] [--cache DIR] [--set NAME=VALUE ...] [--tum DIR]\n");
       return 2;
     }
   }
@@ -336,80 +411,93 @@ int main(int argc, char** argv) {
     }
   }
   std::map<std::string, std::vector<Row>> all;
+  // Per scenario (its file's name), per seed: the rows of that recording.
+  RowsBySeed by_seed;
   for (const auto& file : scenarios) {
-    sim::ScenarioOptions so = sim::loadScenario(file);
-    so.duration = std::min(so.duration, duration);
-    so.camera.mode = sim::CameraMode::Stereo;
-    const std::vector<eval::FaultWindow> faults = simFaultWindows(so);
-    InputLog log;
-    const std::string cached =
-        cache.empty() ? "" : cache + "/" + so.name + "_" + std::to_string(static_cast<int>(so.duration)) + "s.log";
-    std::string why;
-    if (!cached.empty() && loadInputLog(cached, &log, &why)) {
-      std::printf("\n== %s: %.0f s, %zu inputs from %s\n", so.name.c_str(), so.duration,
-                  log.inputs.size(), cached.c_str());
-    } else {
-      sim::Simulator simulator(so);
-      Pipeline recorder(std::make_unique<RecordingEstimator>(&log.inputs));
-      SimFrontEnds fe;
-      const std::string err = configureSimFrontEnds(recorder, simulator, fe);
-      if (!err.empty()) {
-        std::fprintf(stderr, "%s: %s\n", so.name.c_str(), err.c_str());
+    by_seed.emplace_back(sim::loadScenario(file).name, std::vector<std::vector<Row>>());
+    for (int k = 0; k < seeds; ++k) {
+      sim::ScenarioOptions so = sim::loadScenario(file);
+      // Seed k > 0: another realisation of the same scenario (noise, world details), cached
+      // under its own name; k = 0 is the scenario as written.
+      if (k > 0) {
+        so.seed += static_cast<std::uint64_t>(k);
+        so.name += "_seed" + std::to_string(so.seed);
+      }
+      so.duration = std::min(so.duration, duration);
+      so.camera.mode = sim::CameraMode::Stereo;
+      const std::vector<eval::FaultWindow> faults = simFaultWindows(so);
+      InputLog log;
+      const std::string cached =
+          cache.empty() ? "" : cache + "/" + so.name + "_" + std::to_string(static_cast<int>(so.duration)) + "s.log";
+      std::string why;
+      if (!cached.empty() && loadInputLog(cached, &log, &why)) {
+        std::printf("\n== %s: %.0f s, %zu inputs from %s\n", so.name.c_str(), so.duration,
+                    log.inputs.size(), cached.c_str());
+      } else {
+        sim::Simulator simulator(so);
+        Pipeline recorder(std::make_unique<RecordingEstimator>(&log.inputs));
+        SimFrontEnds fe;
+        const std::string err = configureSimFrontEnds(recorder, simulator, fe);
+        if (!err.empty()) {
+          std::fprintf(stderr, "%s: %s\n", so.name.c_str(), err.c_str());
+          return 1;
+        }
+        SimStreamSink sink(recorder, simulator.rig(), fe);
+        const auto t0 = std::chrono::steady_clock::now();
+        simulator.run(sink);
+        const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<double> frontend_ms;
+        for (const auto& l : recorder.latencies()) frontend_ms.push_back(l.milliseconds);
+        std::printf("\n== %s: %.0f s, %zu inputs (%ld lidar sweeps / %ld valid, %ld camera frames / "
+                    "%ld valid), simulated + front-ends in %.1f s; front-end ms median %.1f p99 %.1f\n",
+                    so.name.c_str(), so.duration, log.inputs.size(), recorder.lidarSweeps(),
+                    recorder.lidarValid(), recorder.visualFrames(), recorder.visualValid(), sim_s,
+                    percentile(frontend_ms, 0.5), percentile(frontend_ms, 0.99));
+        log.ground_truth = sink.ground_truth;
+        log.ground_truth_states = sink.ground_truth_states;
+        if (!cached.empty() && !saveInputLog(cached, log, &why)) std::printf("  (not cached: %s)\n", why.c_str());
+      }
+      if (log.ground_truth_states.empty()) {
+        std::fprintf(stderr, "%s: no ground truth\n", so.name.c_str());
         return 1;
       }
-      SimStreamSink sink(recorder, simulator.rig(), fe);
-      const auto t0 = std::chrono::steady_clock::now();
-      simulator.run(sink);
-      const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::vector<double> frontend_ms;
-      for (const auto& l : recorder.latencies()) frontend_ms.push_back(l.milliseconds);
-      std::printf("\n== %s: %.0f s, %zu inputs (%ld lidar sweeps / %ld valid, %ld camera frames / "
-                  "%ld valid), simulated + front-ends in %.1f s; front-end ms median %.1f p99 %.1f\n",
-                  so.name.c_str(), so.duration, log.inputs.size(), recorder.lidarSweeps(),
-                  recorder.lidarValid(), recorder.visualFrames(), recorder.visualValid(), sim_s,
-                  percentile(frontend_ms, 0.5), percentile(frontend_ms, 0.99));
-      log.ground_truth = sink.ground_truth;
-      log.ground_truth_states = sink.ground_truth_states;
-      if (!cached.empty() && !saveInputLog(cached, log, &why)) std::printf("  (not cached: %s)\n", why.c_str());
-    }
-    if (log.ground_truth_states.empty()) {
-      std::fprintf(stderr, "%s: no ground truth\n", so.name.c_str());
-      return 1;
-    }
-    const std::vector<RecordedInput>& inputs = log.inputs;
-    printConsistency(inputs, log.ground_truth);
-    std::printf("faults:");
-    for (const auto& f : so.faults) std::printf(" %s/%s %.0f-%.0f", sim::faultKindName(f.kind), f.sensor.c_str(), f.start, f.end);
-    std::printf("\n%-12s %9s %9s %11s %9s %9s %9s %9s %8s\n", "config", "ATE[m]", "tracking",
-                "recovered", "mean_rec", "worst", "med_ms", "p99_ms", "replay_s");
-    const NavState init = log.ground_truth_states.front();
-    std::string tum_error;
-    if (!tum_dir.empty() &&
-        !eval::writeTumFile(tum_dir + "/" + so.name + "_gt.tum", log.ground_truth, &tum_error)) {
-      std::printf("  (no ground-truth file: %s)\n", tum_error.c_str());
-    }
-    for (const Config& c : makeConfigs(so, sets, only)) {
-      if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
-      const std::string tum = tum_dir.empty() ? "" : tum_dir + "/" + so.name + "_" + c.name + ".tum";
-      const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum);
-      all[so.name].push_back(r);
-      if (!r.error.empty()) {
-        std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
-        continue;
+      const std::vector<RecordedInput>& inputs = log.inputs;
+      printConsistency(inputs, log.ground_truth);
+      std::printf("faults:");
+      for (const auto& f : so.faults) std::printf(" %s/%s %.0f-%.0f", sim::faultKindName(f.kind), f.sensor.c_str(), f.start, f.end);
+      std::printf("\n%-12s %9s %9s %11s %9s %9s %9s %9s %8s\n", "config", "ATE[m]", "tracking",
+                  "recovered", "mean_rec", "worst", "med_ms", "p99_ms", "replay_s");
+      const NavState init = log.ground_truth_states.front();
+      std::string tum_error;
+      if (!tum_dir.empty() &&
+          !eval::writeTumFile(tum_dir + "/" + so.name + "_gt.tum", log.ground_truth, &tum_error)) {
+        std::printf("  (no ground-truth file: %s)\n", tum_error.c_str());
       }
-      std::printf("%-12s %9.3f %9.3f %6d/%-4d %9.1f %9d %9.2f %9.2f %8.1f\n", r.name.c_str(), r.ate,
-                  r.tracking, r.recovered, r.faults, r.mean_recovery, r.worst_recovery, r.median_ms,
-                  r.p99_ms, r.replay_s);
-      std::printf("%-12s   recovery per fault [frames] (envelope = pre-fault mean + margin [mm]):", "");
-      for (std::size_t i = 0; i < r.recovery.size() && i < faults.size(); ++i) {
-        std::printf(" %.0f-%.0f: %d (%.1f)", faults[i].t0, faults[i].t1, r.recovery[i].recovery_frames,
-                    1e3 * r.recovery[i].envelope);
+      for (const Config& c : makeConfigs(so, sets, only)) {
+        if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
+        const std::string tum = tum_dir.empty() ? "" : tum_dir + "/" + so.name + "_" + c.name + ".tum";
+        const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum);
+        all[so.name].push_back(r);
+        if (static_cast<int>(by_seed.back().second.size()) <= k) by_seed.back().second.resize(k + 1);
+        by_seed.back().second[k].push_back(r);
+        if (!r.error.empty()) {
+          std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
+          continue;
+        }
+        std::printf("%-12s %9.3f %9.3f %6d/%-4d %9.1f %9d %9.2f %9.2f %8.1f\n", r.name.c_str(), r.ate,
+                    r.tracking, r.recovered, r.faults, r.mean_recovery, r.worst_recovery, r.median_ms,
+                    r.p99_ms, r.replay_s);
+        std::printf("%-12s   recovery per fault [frames] (envelope = pre-fault mean + margin [mm]):", "");
+        for (std::size_t i = 0; i < r.recovery.size() && i < faults.size(); ++i) {
+          std::printf(" %.0f-%.0f: %d (%.1f)", faults[i].t0, faults[i].t1, r.recovery[i].recovery_frames,
+                      1e3 * r.recovery[i].envelope);
+        }
+        std::printf("\n");
+        std::printf("%-12s   mean per solve: %.2f ms total = solve %.2f + marginalise %.2f + covariance %.2f; %.1f iterations, %.1f nodes\n",
+                    "", r.mean_ms, r.solve_ms, r.marg_ms, r.cov_ms, r.iterations, r.nodes);
       }
-      std::printf("\n");
-      std::printf("%-12s   mean per solve: %.2f ms total = solve %.2f + marginalise %.2f + covariance %.2f; %.1f iterations, %.1f nodes\n",
-                  "", r.mean_ms, r.solve_ms, r.marg_ms, r.cov_ms, r.iterations, r.nodes);
+      std::fflush(stdout);
     }
-    std::fflush(stdout);
   }
   std::printf("\n== summary: ATE reduction of adaptive fusion (1 - adaptive / baseline)\n");
   for (const auto& kv : all) {
@@ -424,5 +512,6 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   }
+  if (seeds > 1) printSeedSummary(by_seed);
   return 0;
 }
