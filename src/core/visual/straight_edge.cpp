@@ -25,7 +25,8 @@ Eigen::Vector2d epipolarDirection(const cv::Point2f& px, const Vec3& v, const Pi
                                   double min_motion_m) {
   if (!(v.norm() >= min_motion_m)) return Eigen::Vector2d::Zero();
   // Image motion of a point at any depth under the translation v: ((u - cx) vz - fx vx, ...).
-  const Eigen::Vector2d d((px.x - K.cx) * v.z() - K.fx * v.x(), (px.y - K.cy) * v.z() - K.fy * v.y());
+  const Eigen::Vector2d d((px.x - K.cx) * v.z() - K.fx * v.x(),
+                          (px.y - K.cy) * v.z() - K.fy * v.y());
   const double n = d.norm();
   if (!(n > 1e-9 * (K.fx + K.fy) * v.norm())) return Eigen::Vector2d::Zero();
   return d / n;
@@ -71,7 +72,9 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
   const int n_offset = static_cast<int>(std::floor(o.max_offset_px / step_offset));
   const int n_along = static_cast<int>(std::floor(o.half_length_px / step_along));
   const int n_cols = 2 * n_along + 1;
-  const int max_shear = static_cast<int>(std::ceil(n_along * step_along * std::sin(n_angle * step_angle) / step_offset));
+  const double max_angle = n_angle * step_angle;
+  const int max_shear =
+      static_cast<int>(std::ceil(n_along * step_along * std::sin(max_angle) / step_offset));
   const int half_rows = n_offset + kSide + 1 + max_shear + 1;
   const int n_rows = 2 * half_rows + 1;
   const int min_samples = static_cast<int>(std::ceil(0.7 * n_cols));
@@ -80,17 +83,23 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
   std::vector<float> strip(static_cast<std::size_t>(n_rows * n_cols));
   std::vector<char> valid(static_cast<std::size_t>(n_cols));
   int n_valid = 0;
-  const Eigen::Vector2d origin = Eigen::Vector2d(px.x, px.y) - n_along * step_along * h - half_rows * step_offset * n0;
+  const Eigen::Vector2d origin =
+      Eigen::Vector2d(px.x, px.y) - n_along * step_along * h - half_rows * step_offset * n0;
   const Eigen::Vector2d du = step_along * h, dv = step_offset * n0;
   // The strip inside the image (its four corners are): no bounds check per sample.
   const Eigen::Vector2d far = origin + (n_cols - 1) * du + (n_rows - 1) * dv;
-  auto inside = [&](const Eigen::Vector2d& p) { return p.x() >= 0.0 && p.y() >= 0.0 && p.x() < mono8.cols - 1 && p.y() < mono8.rows - 1; };
-  if (inside(origin) && inside(far) && inside(origin + (n_cols - 1) * du) && inside(origin + (n_rows - 1) * dv)) {
-    const float ux = static_cast<float>(du.x()), uy = static_cast<float>(du.y()), vx = static_cast<float>(dv.x()), vy = static_cast<float>(dv.y());
+  auto inside = [&](const Eigen::Vector2d& p) {
+    return p.x() >= 0.0 && p.y() >= 0.0 && p.x() < mono8.cols - 1 && p.y() < mono8.rows - 1;
+  };
+  if (inside(origin) && inside(far) && inside(origin + (n_cols - 1) * du) &&
+      inside(origin + (n_rows - 1) * dv)) {
+    const float ux = static_cast<float>(du.x()), uy = static_cast<float>(du.y());
+    const float vx = static_cast<float>(dv.x()), vy = static_cast<float>(dv.y());
     const std::size_t stride = mono8.step[0];
     const uchar* base = mono8.data;
     for (int r = 0; r < n_rows; ++r) {
-      const float x0 = static_cast<float>(origin.x()) + r * vx, y0 = static_cast<float>(origin.y()) + r * vy;
+      const float x0 = static_cast<float>(origin.x()) + r * vx;
+      const float y0 = static_cast<float>(origin.y()) + r * vy;
       float* out = &strip[static_cast<std::size_t>(r * n_cols)];
       for (int j = 0; j < n_cols; ++j) {
         const float x = x0 + j * ux, y = y0 + j * uy;
@@ -104,9 +113,11 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
     for (int j = 0; j < n_cols; ++j) {
       const Eigen::Vector2d q = origin + j * du;
       bool ok = true;
-      for (int r = 0; r < n_rows && ok; ++r)
-        ok = sample(mono8, static_cast<float>(q.x() + r * dv.x()), static_cast<float>(q.y() + r * dv.y()),
-                    &strip[static_cast<std::size_t>(r * n_cols + j)]);
+      for (int r = 0; r < n_rows && ok; ++r) {
+        const float x = static_cast<float>(q.x() + r * dv.x());
+        const float y = static_cast<float>(q.y() + r * dv.y());
+        ok = sample(mono8, x, y, &strip[static_cast<std::size_t>(r * n_cols + j)]);
+      }
       valid[static_cast<std::size_t>(j)] = ok;
       n_valid += ok;
     }
@@ -119,7 +130,10 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
   std::vector<double> row_sum(static_cast<std::size_t>(n_used));
   std::vector<int> shift(static_cast<std::size_t>(n_cols));
   std::vector<float> frac(static_cast<std::size_t>(n_cols));
-  auto at = [&](int r, int j) { return rows[static_cast<std::size_t>((r + half_used) * n_cols + j)]; };
+  auto at = [&](int r, int j) {
+    return rows[static_cast<std::size_t>((r + half_used) * n_cols + j)];
+  };
+  auto row_sum_at = [&](int r) { return row_sum[static_cast<std::size_t>(r + half_used)]; };
   double best = 0.0;
   Eigen::Vector2d best_dir = Eigen::Vector2d::Zero();
   for (int a = -n_angle; a <= n_angle; ++a) {
@@ -134,7 +148,8 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
       float* out = &rows[static_cast<std::size_t>(r * n_cols)];
       double sum = 0.0;
       for (int j = 0; j < n_cols; ++j) {
-        const float* src = &strip[static_cast<std::size_t>(r * n_cols + shift[static_cast<std::size_t>(j)])];
+        const int from = r * n_cols + shift[static_cast<std::size_t>(j)];
+        const float* src = &strip[static_cast<std::size_t>(from)];
         const float f = frac[static_cast<std::size_t>(j)];
         out[j] = (1.f - f) * src[0] + f * src[n_cols];
         if (valid[static_cast<std::size_t>(j)]) sum += out[j];
@@ -142,8 +157,8 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
       row_sum[static_cast<std::size_t>(r)] = sum;
     }
     for (int k = -n_offset; k <= n_offset; ++k) {
-      // The mean step from the row sums first: most offsets end here.
-      const double step = (row_sum[static_cast<std::size_t>(k + 1 + half_used)] - row_sum[static_cast<std::size_t>(k - 1 + half_used)]) / n_valid;
+      // The mean step over the valid columns, from the row sums: most offsets end here.
+      const double step = (row_sum_at(k + 1) - row_sum_at(k - 1)) / n_valid;
       if (std::abs(step) < o.min_contrast) continue;
       double sum = 0.0, sum2 = 0.0, lo = 0.0, lo2 = 0.0, hi = 0.0, hi2 = 0.0;
       for (int j = 0; j < n_cols; ++j) {
@@ -158,14 +173,12 @@ Eigen::Vector2d straightEdgeDirection(const cv::Mat& mono8, const cv::Point2f& p
         hi += dh;
         hi2 += dh * dh;
       }
-      const double mean = sum / n_valid;
-      if (std::abs(mean) < o.min_contrast) continue;
       const double t = tStatistic(sum, sum2, n_valid);
       if (t < o.min_t) continue;
       // A step, not a ramp: on at least one side the intensity is flat compared with the step.
       if (o.min_side_t > 0.0) {
-        const double t_lo = lo * mean > 0.0 ? tStatistic(lo, lo2, n_valid) : 0.0;
-        const double t_hi = hi * mean > 0.0 ? tStatistic(hi, hi2, n_valid) : 0.0;
+        const double t_lo = lo * step > 0.0 ? tStatistic(lo, lo2, n_valid) : 0.0;
+        const double t_hi = hi * step > 0.0 ? tStatistic(hi, hi2, n_valid) : 0.0;
         if (std::max(t_lo, t_hi) < o.min_side_t) continue;
       }
       if (t > best) {
