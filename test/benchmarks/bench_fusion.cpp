@@ -70,7 +70,7 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"gamma", &a.gamma}, {"lambda_robust", &a.lambda_robust}, {"tau", &a.tau},
       {"mi_penalty", &a.mi_penalty}, {"kappa", &a.kappa}, {"c0", &a.c0},
       {"max_inflation", &a.max_inflation}, {"degraded_inflation", &a.degraded_inflation},
-      {"solver_time_budget", &a.solver_time_budget}};
+      {"solver_time_budget", &a.solver_time_budget}, {"degenerate_sigma", &o->degenerate_sigma}};
   const std::map<std::string, int*> ints = {{"window_size", &a.window_size},
                                             {"max_iterations", &a.max_iterations},
                                             {"window_k", &a.window_k},

@@ -90,8 +90,13 @@ struct SlidingWindowOptions {
   ChainOptions chain;
   /// With the complexity mechanism on, a measurement flagged more degenerate than
   /// chain.max_degeneracy gets up to this sigma along its degenerate direction
-  /// (degeneracy_inflation.h) [m].
-  double degenerate_sigma = 1.0;
+  /// (degeneracy_inflation.h) [m]. 0 (the default): off. The front-ends' covariances already
+  /// widen their degenerate directions (the LiDAR's from its Hessian, 0.1-0.15 m along the
+  /// corridor where it errs by 0.1 m); adding 1 m on top cost accuracy on every recording of
+  /// bench_fusion --seeds 3 (2026-12-20: mean ATE indoor / corridor / outdoor 0.041 / 0.089 /
+  /// 0.096 m with 1 m, 0.042 / 0.087 / 0.086 with 0.3 m, 0.039 / 0.073 / 0.079 with 0), the
+  /// leak of an imprecise direction into the well-observed axes included.
+  double degenerate_sigma = 0.0;
   /// Solves between two marginal-covariance updates (>= 1).
   int covariance_every = 5;
   std::string validate() const;  ///< empty when valid
