@@ -77,13 +77,15 @@ double SlidingWindowGraph::imuUntil() const {
 }
 
 std::vector<ImuSample> SlidingWindowGraph::imuSlice(double t0, double t1) const {
-  // The samples bounding [t0, t1] and those inside; sliceImuSamples interpolates the ends.
+  // The samples bounding [t0, t1] and those inside; sliceImuSamples interpolates the ends,
+  // except inside a gap longer than max_sample_interval (empty: no IMU for that interval).
   const auto by_t = [](const ImuSample& s, double t) { return s.t < t; };
   auto first = std::lower_bound(imu_.begin(), imu_.end(), t0, by_t);
   if (first != imu_.begin() && (first == imu_.end() || first->t > t0)) --first;
   auto last = std::lower_bound(first, imu_.end(), t1, by_t);
   if (last != imu_.end()) ++last;
-  return sliceImuSamples(std::vector<ImuSample>(first, last), t0, t1);
+  return sliceImuSamples(std::vector<ImuSample>(first, last), t0, t1,
+                         options_.imu.max_sample_interval);
 }
 
 // --- nodes -------------------------------------------------------------------------------

@@ -64,7 +64,8 @@ std::string PreintegrationOptions::validate() const {
   return err.str();
 }
 
-std::vector<ImuSample> sliceImuSamples(const std::vector<ImuSample>& samples, double t0, double t1) {
+std::vector<ImuSample> sliceImuSamples(const std::vector<ImuSample>& samples, double t0, double t1,
+                                       double max_interval) {
   std::vector<ImuSample> out;
   if (!(std::isfinite(t0) && std::isfinite(t1) && t1 > t0) || samples.size() < 2) return out;
   // Linear scans: robust to (and never undefined on) out-of-order buffers.
@@ -76,6 +77,11 @@ std::vector<ImuSample> sliceImuSamples(const std::vector<ImuSample>& samples, do
     if (hi < 0 && samples[k].t >= t1) hi = k;
   }
   if (lo < 0 || hi < 0 || hi <= lo) return out;
+  if (max_interval > 0.0) {
+    for (long k = lo + 1; k <= hi; ++k) {
+      if (samples[k].t - samples[k - 1].t > max_interval) return out;
+    }
+  }
   out.reserve(static_cast<std::size_t>(hi - lo + 1));
   out.push_back(samples[lo].t == t0 || lo + 1 >= n ? samples[lo]
                                                    : interpolate(samples[lo], samples[lo + 1], t0));
@@ -208,9 +214,10 @@ bool ImuPreintegration::integrateSamples(const ImuSample& a, const ImuSample& b,
 
 bool ImuPreintegration::integrateInterval(const std::vector<ImuSample>& samples, double t0, double t1,
                                           std::string* why) {
-  const std::vector<ImuSample> slice = sliceImuSamples(samples, t0, t1);
+  const std::vector<ImuSample> slice =
+      sliceImuSamples(samples, t0, t1, options_.max_sample_interval);
   if (slice.size() < 2) {
-    setWhy(why, "the IMU samples do not cover the interval");
+    setWhy(why, "the IMU samples do not cover the interval (or have a gap)");
     return false;
   }
   ImuPreintegration trial(*this);

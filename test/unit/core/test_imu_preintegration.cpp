@@ -325,6 +325,29 @@ TEST(ImuPreintegration, SliceInterpolatesEnds) {
   EXPECT_TRUE(sliceImuSamples(s, 0.05, 0.2).empty());
 }
 
+TEST(ImuPreintegration, SliceDoesNotInterpolateAcrossAGap) {
+  // 100 Hz with a dropout from 0.03 to 0.09 s: an interval inside the dropout has no samples,
+  // and ends interpolated between 0.03 and 0.09 would stand for the whole dropout.
+  std::vector<ImuSample> s;
+  for (int k = 0; k <= 12; ++k) {
+    if (k > 3 && k < 9) continue;
+    s.push_back(sample(k * 0.01, Vec3::Zero(), Vec3(0, 0, 9.0 + k)));
+  }
+  EXPECT_EQ(sliceImuSamples(s, 0.05, 0.06).size(), 2u);  // without a limit: interpolated
+  EXPECT_TRUE(sliceImuSamples(s, 0.05, 0.06, 0.05).empty());
+  EXPECT_TRUE(sliceImuSamples(s, 0.02, 0.10, 0.05).empty());  // spans it
+  EXPECT_EQ(sliceImuSamples(s, 0.00, 0.03, 0.05).size(), 4u);  // before it: untouched
+  EXPECT_EQ(sliceImuSamples(s, 0.095, 0.12, 0.05).size(), 4u);  // 0.095, 0.10, 0.11, 0.12
+  PreintegrationOptions o;
+  o.max_sample_interval = 0.05;
+  ImuPreintegration pre(o, Vec3::Zero(), Vec3::Zero());
+  std::string why;
+  EXPECT_FALSE(pre.integrateInterval(s, 0.05, 0.06, &why));
+  EXPECT_NE(why.find("gap"), std::string::npos) << why;
+  EXPECT_EQ(pre.sampleCount(), 0);
+  EXPECT_TRUE(pre.integrateInterval(s, 0.095, 0.12, &why)) << why;
+}
+
 TEST(ImuPreintegration, OptionsValidate) {
   PreintegrationOptions o;
   EXPECT_EQ(o.validate(), "");

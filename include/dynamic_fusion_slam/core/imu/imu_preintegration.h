@@ -83,8 +83,13 @@ struct PreintegratedDelta {
  * Samples of @p samples (increasing stamps) covering [t0, t1], with the first and last
  * linearly interpolated at t0 and t1. Empty when the samples do not cover the interval or
  * t1 <= t0. Non-finite samples are passed through (the integrator refuses them).
+ * @p max_interval > 0: also empty when two consecutive samples used (the two bracketing t0 and
+ * the two bracketing t1 included) are more than max_interval apart. An end interpolated
+ * inside a dropout would otherwise stand for the whole of it: two noisy samples 0.5 s apart
+ * made a 0.05 s piece of the gap look like 2 m/s^2 of missing gravity.
  */
-std::vector<ImuSample> sliceImuSamples(const std::vector<ImuSample>& samples, double t0, double t1);
+std::vector<ImuSample> sliceImuSamples(const std::vector<ImuSample>& samples, double t0, double t1,
+                                       double max_interval = 0.0);
 
 /**
  * Preintegrated IMU measurement between keyframes i and j. Integrate the samples of (t_i, t_j]
