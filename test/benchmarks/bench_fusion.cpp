@@ -337,6 +337,10 @@ void printSeedSummary(const RowsBySeed& by_seed) {
     for (const auto& n : names) {
       const std::vector<double>& v = ate[n];
       const double m = mean(v);
+      if (!std::isfinite(m)) {  // e.g. wheels only where there are no wheels
+        std::printf("  %-28s no ATE\n", n.c_str());
+        continue;
+      }
       double ss = 0.0;
       int cnt = 0;
       for (double x : v)
