@@ -298,11 +298,12 @@ void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory
   }
 }
 
+/// Per scenario (the name in its file), per seed: the rows of that recording.
+using RowsBySeed = std::vector<std::pair<std::string, std::vector<std::vector<Row>>>>;
+
 /// Over the seeds of each scenario: per configuration the mean and standard deviation of the
 /// ATE and the worst recovery of any seed, then the reduction of adaptive fusion against each
 /// baseline from the mean ATEs and per seed.
-using RowsBySeed = std::vector<std::pair<std::string, std::vector<std::vector<Row>>>>;
-
 void printSeedSummary(const RowsBySeed& by_seed) {
   std::printf("\n== over seeds: ATE mean +- std [m] (worst recovery of any seed [frames]); "
               "reduction 1 - adaptive / baseline of the means (per seed)\n");
@@ -415,7 +416,6 @@ int main(int argc, char** argv) {
     }
   }
   std::map<std::string, std::vector<Row>> all;
-  // Per scenario (its file's name), per seed: the rows of that recording.
   RowsBySeed by_seed;
   for (const auto& file : scenarios) {
     by_seed.emplace_back(sim::loadScenario(file).name, std::vector<std::vector<Row>>());
