@@ -275,14 +275,15 @@ MotionEstimate MotionEstimator::estimate(const std::vector<Vec3>& points_ref,
       const Eigen::Matrix<double, 2, 3> Jpt = Jp * R_cr;
       C += Jpt * (*point_cov_ref)[idx[i]] * Jpt.transpose();
     }
+    // The scene's geometry without the weak directions; the refinement's noise model with them.
+    const Eigen::Matrix2d W_geometry = C.inverse();
+    H_geometry += J.transpose() * W_geometry * J;
     const Eigen::Vector2d e = weakOf(i);
-    if (e.squaredNorm() > 0.0) {
-      H_geometry += J.transpose() * C.inverse() * J;
-      C += (1.0 / (ww * ww) - 1.0) * sigma2 * e * e.transpose();
-    }
-    const Eigen::Matrix2d W = C.inverse();
+    const Eigen::Matrix2d W =
+        e.squaredNorm() > 0.0
+            ? Eigen::Matrix2d((C + (1.0 / (ww * ww) - 1.0) * sigma2 * e * e.transpose()).inverse())
+            : W_geometry;
     H += J.transpose() * W * J;
-    if (e.squaredNorm() == 0.0) H_geometry += J.transpose() * W * J;
     const cv::Point2d pr = K.project(z);
     const Eigen::Vector2d r(pr.x - px[i].x, pr.y - px[i].y);
     chi2 += r.dot(W * r);
