@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <sstream>
 
 namespace dynamic_fusion_slam {
@@ -80,6 +81,20 @@ void SensorHealth::recompute() {
   report_.h = report_.std_term + report_.rate_term + report_.dropout_term;
 }
 
+void SensorHealth::forgetFailureEpisode() {
+  // The window's last entry is the usable measurement just added. Everything up to the last
+  // entry without a z (an invalid, gated or missing measurement) belongs to the failure; the
+  // inputs the first entry after it reports dropped were lost during the failure as well.
+  std::size_t last_unusable = window_.size();
+  for (std::size_t i = 0; i < window_.size(); ++i) {
+    if (window_[i].z < 0.0) last_unusable = i;
+  }
+  if (last_unusable == window_.size()) return;  // failed by its innovations, not by dropouts
+  window_.erase(window_.begin(), window_.begin() + static_cast<std::ptrdiff_t>(last_unusable) + 1);
+  if (!window_.empty()) window_.front().dropouts = 0;
+  recompute();
+}
+
 void SensorHealth::tick(double now) {
   report_.changed = false;
   if (!std::isfinite(now)) return;
@@ -118,7 +133,7 @@ bool SensorHealth::update(const HealthObservation& obs) {
   timed_out_ = false;
   recompute();
 
-  const double h = report_.h;
+  const double h = report_.h;  // before any forgetting below
   const SensorState before = report_.state;
   switch (before) {
     case SensorState::Healthy:
@@ -128,10 +143,13 @@ bool SensorHealth::update(const HealthObservation& obs) {
       else setState(SensorState::Healthy);
       break;
     case SensorState::Failed:
-      if (usable && h <= options_.failed_threshold) setState(SensorState::Recovering);
+      if (usable) {
+        forgetFailureEpisode();
+        if (report_.h <= options_.failed_threshold) setState(SensorState::Recovering);
+      }
       break;
     case SensorState::Recovering:
-      if (h > options_.failed_threshold) {
+      if (obs.invalid || h > options_.failed_threshold) {
         setState(SensorState::Failed);
       } else if (usable && h <= options_.degraded_threshold) {
         if (++report_.consecutive_good >= options_.recovery_frames) setState(SensorState::Healthy);

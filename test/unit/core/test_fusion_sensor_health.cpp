@@ -114,6 +114,47 @@ TEST(FusionSensorHealth, TimeoutClearsTheWindowAndRecovers) {
   EXPECT_DOUBLE_EQ(h.lastStamp(), 5.0);
 }
 
+TEST(FusionSensorHealth, RecoveryForgetsTheFailuresDropouts) {
+  SensorHealth h;  // defaults: window 20, l3 0.5, failed above 5, recovery_frames 5
+  double t = 0.0;
+  auto invalid = [&]() {
+    HealthObservation o;
+    o.t = (t += 0.05);
+    o.invalid = true;
+    h.update(o);
+  };
+  for (int k = 0; k < 5; ++k) h.update(withZ(t += 0.05, 1.0));
+  for (int k = 0; k < 10; ++k) invalid();
+  EXPECT_EQ(h.state(), SensorState::Degraded);  // 10 dropouts: 5.0
+  invalid();
+  EXPECT_EQ(h.state(), SensorState::Failed);  // 11: 5.5
+  invalid();
+  // The first valid measurement after the failure: with the 12 invalid ones still in the
+  // window h would be 6 and the sensor would stay Failed for 8 more measurements.
+  h.update(withZ(t += 0.05, 1.0));
+  EXPECT_EQ(h.state(), SensorState::Recovering);
+  EXPECT_EQ(h.report().dropouts, 0);
+  EXPECT_DOUBLE_EQ(h.report().h, 0.0);
+  // Invalid again while Recovering: Failed at once (h alone, 0.5, would not).
+  invalid();
+  EXPECT_EQ(h.state(), SensorState::Failed);
+  // The inputs the first measurement after it reports lost were lost during the failure.
+  HealthObservation back = withZ(t += 0.05, 1.0);
+  back.dropout_count = 3;
+  h.update(back);
+  EXPECT_EQ(h.state(), SensorState::Recovering);
+  EXPECT_EQ(h.report().dropouts, 0);
+  for (int k = 0; k < 4; ++k) h.update(withZ(t += 0.05, 1.0));
+  EXPECT_EQ(h.state(), SensorState::Recovering);
+  h.update(withZ(t += 0.05, 1.0));
+  EXPECT_EQ(h.state(), SensorState::Healthy);
+  // Dropouts reported afterwards count as before.
+  HealthObservation later = withZ(t += 0.05, 1.0);
+  later.dropout_count = 2;
+  h.update(later);
+  EXPECT_EQ(h.report().dropouts, 2);
+}
+
 TEST(FusionSensorHealth, DropoutsGatedAndInvalidCount) {
   SensorHealth h(small());
   h.update(withZ(0.0, 1.0));

@@ -23,10 +23,16 @@
  * State machine (thresholds degraded_threshold <= failed_threshold):
  * - Healthy  -> Degraded   when h > degraded_threshold; -> Failed when h > failed_threshold.
  * - Degraded -> Healthy    when h <= degraded_threshold; -> Failed when h > failed_threshold.
- * - Failed   -> Recovering on a usable measurement (with a z) with h <= failed_threshold.
+ * - Failed   -> Recovering on a usable measurement (with a z) with h <= failed_threshold,
+ *   where h is first re-evaluated without the failure: the window forgets every entry up to the
+ *   last one without a z and the dropouts the first entry after it reported. Otherwise the
+ *   invalid measurements of the failure itself would hold the sensor Failed (and unfused) for up
+ *   to T measurements after it works again (a 3 s camera blur kept the stereo out for 1 s). A
+ *   sensor failed by its innovations (every entry has a z) keeps its window.
  * - Recovering -> Healthy  after recovery_frames consecutive usable measurements with
  *   h <= degraded_threshold (a measurement above it restarts the count); -> Failed when
- *   h > failed_threshold.
+ *   h > failed_threshold or on an invalid measurement (the front-end failed again: a sensor
+ *   that flickers between valid and invalid does not stay Recovering).
  * - any -> Failed          when no measurement arrived for more than sensor_timeout seconds
  *   (checked by tick(now) and at each update). On a timeout the window is cleared: the
  *   history before the gap says nothing about the sensor after it.
@@ -106,6 +112,8 @@ class SensorHealth {
     int dropouts = 0;
   };
   void recompute();
+  /// Drops the failure's entries from the window (see the state machine in the file comment).
+  void forgetFailureEpisode();
   void setState(SensorState s);
 
   HealthOptions options_;
