@@ -298,8 +298,14 @@ void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory
   }
 }
 
-/// Per scenario (the name in its file), per seed: the rows of that recording.
-using RowsBySeed = std::vector<std::pair<std::string, std::vector<std::vector<Row>>>>;
+/// One recording (a scenario with one seed; its name carries the seed) and its rows.
+struct Recording {
+  std::string name;
+  std::vector<Row> rows;
+};
+
+/// Per scenario (the name in its file), per seed: its recording.
+using RowsBySeed = std::vector<std::pair<std::string, std::vector<Recording>>>;
 
 /// Over the seeds of each scenario: per configuration the mean and standard deviation of the
 /// ATE and the worst recovery of any seed, then the reduction of adaptive fusion against each
@@ -309,16 +315,16 @@ void printSeedSummary(const RowsBySeed& by_seed) {
               "reduction 1 - adaptive / baseline of the means (per seed)\n");
   for (const auto& sc : by_seed) {
     std::vector<std::string> names;
-    for (const auto& rows : sc.second)
-      for (const auto& r : rows)
+    for (const auto& rec : sc.second)
+      for (const auto& r : rec.rows)
         if (std::find(names.begin(), names.end(), r.name) == names.end()) names.push_back(r.name);
     std::map<std::string, std::vector<double>> ate;  // per config, per seed (NAN: missing)
     std::map<std::string, int> worst;
     std::map<std::string, bool> unrecovered;
-    for (const auto& rows : sc.second) {
+    for (const auto& rec : sc.second) {
       for (const auto& n : names) {
         double v = NAN;
-        for (const auto& r : rows) {
+        for (const auto& r : rec.rows) {
           if (r.name != n || !r.error.empty()) continue;
           v = r.ate;
           worst[n] = std::max(worst[n], r.worst_recovery);
@@ -415,10 +421,9 @@ int main(int argc, char** argv) {
       scenarios.push_back(std::string(DFS_SOURCE_DIR) + "/scenarios/" + s + ".yaml");
     }
   }
-  std::map<std::string, std::vector<Row>> all;
   RowsBySeed by_seed;
   for (const auto& file : scenarios) {
-    by_seed.emplace_back(sim::loadScenario(file).name, std::vector<std::vector<Row>>());
+    by_seed.emplace_back(sim::loadScenario(file).name, std::vector<Recording>());
     for (int k = 0; k < seeds; ++k) {
       sim::ScenarioOptions so = sim::loadScenario(file);
       // Seed k > 0: another realisation of the same scenario (noise, world details), cached
@@ -430,6 +435,8 @@ int main(int argc, char** argv) {
       so.duration = std::min(so.duration, duration);
       so.camera.mode = sim::CameraMode::Stereo;
       const std::vector<eval::FaultWindow> faults = simFaultWindows(so);
+      by_seed.back().second.push_back(Recording{so.name, {}});
+      std::vector<Row>& rows = by_seed.back().second.back().rows;
       InputLog log;
       const std::string cached =
           cache.empty() ? "" : cache + "/" + so.name + "_" + std::to_string(static_cast<int>(so.duration)) + "s.log";
@@ -481,9 +488,7 @@ int main(int argc, char** argv) {
         if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
         const std::string tum = tum_dir.empty() ? "" : tum_dir + "/" + so.name + "_" + c.name + ".tum";
         const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum);
-        all[so.name].push_back(r);
-        if (static_cast<int>(by_seed.back().second.size()) <= k) by_seed.back().second.resize(k + 1);
-        by_seed.back().second[k].push_back(r);
+        rows.push_back(r);
         if (!r.error.empty()) {
           std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
           continue;
@@ -504,17 +509,19 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("\n== summary: ATE reduction of adaptive fusion (1 - adaptive / baseline)\n");
-  for (const auto& kv : all) {
-    const Row* adaptive = nullptr;
-    for (const auto& r : kv.second)
-      if (r.name == "adaptive") adaptive = &r;
-    if (!adaptive || !std::isfinite(adaptive->ate)) continue;
-    std::printf("%-22s", kv.first.c_str());
-    for (const auto& r : kv.second) {
-      if (r.name == "adaptive" || !std::isfinite(r.ate)) continue;
-      std::printf(" vs %s %+.0f%%", r.name.c_str(), 100.0 * (1.0 - adaptive->ate / r.ate));
+  for (const auto& sc : by_seed) {
+    for (const auto& rec : sc.second) {
+      const Row* adaptive = nullptr;
+      for (const auto& r : rec.rows)
+        if (r.name == "adaptive") adaptive = &r;
+      if (!adaptive || !std::isfinite(adaptive->ate)) continue;
+      std::printf("%-22s", rec.name.c_str());
+      for (const auto& r : rec.rows) {
+        if (r.name == "adaptive" || !std::isfinite(r.ate)) continue;
+        std::printf(" vs %s %+.0f%%", r.name.c_str(), 100.0 * (1.0 - adaptive->ate / r.ate));
+      }
+      std::printf("\n");
     }
-    std::printf("\n");
   }
   if (seeds > 1) printSeedSummary(by_seed);
   return 0;
