@@ -58,21 +58,23 @@ if not latest:
     print("no latency figures on /diagnostics (see the roslaunch log)")
     sys.exit(1)
 kv = latest["kv"]
-print("fusion nodelet (%s): %s measurements, stamp to published odometry: median %s ms, p99 %s ms, max %s ms"
-      % (latest["name"], kv["latency_samples"], kv["latency_median_ms"], kv["latency_p99_ms"],
-         kv["latency_max_ms"]))
+print("fusion nodelet (%s): %s measurements, stamp to published odometry: mean %s ms, median %s ms, "
+      "p99 %s ms, max %s ms" % (latest["name"], kv["latency_samples"], kv["latency_mean_ms"],
+                                kv["latency_median_ms"], kv["latency_p99_ms"], kv["latency_max_ms"]))
 for part, what in (("frontend", "stamp to arrival in the fusion (front-end + transport)"),
                    ("fusion", "arrival to published odometry (the fusion nodelet)")):
     p = "latency_%s_" % part
     if p + "median_ms" in kv:
-        print("  %-12s %5s measurements: median %s ms, p99 %s ms, max %s ms  [%s]"
-              % (part, kv[p + "samples"], kv[p + "median_ms"], kv[p + "p99_ms"], kv[p + "max_ms"], what))
+        print("  %-12s %5s measurements: mean %s ms, median %s ms, p99 %s ms, max %s ms  [%s]"
+              % (part, kv[p + "samples"], kv[p + "mean_ms"], kv[p + "median_ms"], kv[p + "p99_ms"],
+                 kv[p + "max_ms"], what))
 for key in sorted(kv):
     if key.startswith("latency_"):
         continue
     if key.endswith("_latency_median_ms"):
         sensor = key[:-len("_latency_median_ms")]
         p = sensor + "_latency_"
-        print("  %-12s %5s measurements: median %s ms, p99 %s ms, max %s ms"
-              % (sensor, kv[p + "samples"], kv[p + "median_ms"], kv[p + "p99_ms"], kv[p + "max_ms"]))
+        print("  %-12s %5s measurements: mean %s ms, median %s ms, p99 %s ms, max %s ms"
+              % (sensor, kv[p + "samples"], kv[p + "mean_ms"], kv[p + "median_ms"], kv[p + "p99_ms"],
+                 kv[p + "max_ms"]))
 PY

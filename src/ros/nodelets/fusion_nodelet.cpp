@@ -30,6 +30,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <numeric>
 
 namespace dynamic_fusion_slam {
 
@@ -328,6 +329,8 @@ void FusionNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
     std::sort(v.begin(), v.end());
     const auto at = [&v](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
     stat.addf(prefix + "samples", "%zu", v.size());
+    const double mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+    stat.addf(prefix + "mean_ms", "%.2f", mean);
     stat.addf(prefix + "median_ms", "%.2f", at(0.5));
     stat.addf(prefix + "p99_ms", "%.2f", at(0.99));
     stat.addf(prefix + "max_ms", "%.2f", v.back());
