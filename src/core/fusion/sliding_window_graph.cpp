@@ -1,5 +1,6 @@
 #include "dynamic_fusion_slam/core/fusion/sliding_window_graph.h"
 
+#include "dynamic_fusion_slam/core/fusion/inverse_blocks.h"
 #include "dynamic_fusion_slam/core/fusion/robust_loss.h"
 
 #include <ceres/crs_matrix.h>
@@ -393,28 +394,13 @@ bool SlidingWindowGraph::computeCovariances(const std::map<std::string, double>&
   const int n = crs.num_cols;
   if (n != kNodeTangent * static_cast<int>(nodes_.size())) return false;
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-  for (int r = 0; r < crs.num_rows; ++r) {
-    for (int a = crs.rows[r]; a < crs.rows[r + 1]; ++a) {
-      for (int b = crs.rows[r]; b < crs.rows[r + 1]; ++b) {
-        H(crs.cols[a], crs.cols[b]) += crs.values[a] * crs.values[b];
-      }
-    }
-  }
-  Eigen::LLT<Eigen::MatrixXd> llt(H);
-  if (llt.info() != Eigen::Success) return false;
-  // Only the diagonal blocks of C = H^-1 = L^-T L^-1 are kept: with M = L^-1 (lower
-  // triangular), C_kk = M_k^T M_k over the column block k of M, whose rows above the block are
-  // zero. About half the work of solving H C = I for the whole inverse.
-  Eigen::MatrixXd M = Eigen::MatrixXd::Identity(n, n);
-  llt.matrixL().solveInPlace(M);
-  if (!M.allFinite()) return false;
-  int k = 0;
+  addNormalLower(crs.rows, crs.cols, crs.values, &H);
+  std::vector<Eigen::MatrixXd> blocks;
+  if (!diagonalBlocksOfInverse(H, kNodeTangent, &blocks)) return false;
+  std::size_t k = 0;
   for (auto& kv : nodes_) {
-    const int c = k * kNodeTangent;
-    const auto Mk = M.block(c, c, n - c, kNodeTangent);
-    kv.second.cov = Mk.transpose() * Mk;
+    kv.second.cov = blocks[k++];
     kv.second.has_cov = true;
-    ++k;
   }
   return true;
 }
