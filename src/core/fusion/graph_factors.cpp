@@ -34,6 +34,24 @@ V3<T> logQ(const Eigen::Quaternion<T>& q) {
   return V3<T>(aa[0], aa[1], aa[2]);
 }
 
+/// A x for a constant matrix A and a vector x of Jets, without A.cast<T>(): each product is
+/// a double times a Jet (one multiply per derivative) instead of a Jet times a Jet, and zero
+/// entries are skipped (a square-root information from a Cholesky factor is triangular, and
+/// the biases' rows are mostly zero). Autodiff of the IMU factor spent most of its time in
+/// the cast product with the 15 x 15 whitening.
+template <typename T, int R, int C>
+Eigen::Matrix<T, R, 1> timesConstant(const Eigen::Matrix<double, R, C>& A,
+                                     const Eigen::Matrix<T, C, 1>& x) {
+  Eigen::Matrix<T, R, 1> y;
+  for (int i = 0; i < R; ++i) {
+    y[i] = T(0.0);
+    for (int j = 0; j < C; ++j) {
+      if (A(i, j) != 0.0) y[i] += A(i, j) * x[j];
+    }
+  }
+  return y;
+}
+
 /// E = Z^-1 T_a^-1 T_b as (translation, rotation vector), unwhitened.
 template <typename T>
 void poseError(const Eigen::Quaterniond& qz, const Vec3& tz, const V3<T>& pa,
@@ -67,9 +85,9 @@ struct ImuFunctor {
     const Eigen::Map<const Eigen::Quaternion<T>> qj(xj + kNodeQ);
     const V3<T> dbg = bgi - bg0.cast<T>();
     const V3<T> dba = bai - ba0.cast<T>();
-    const Eigen::Quaternion<T> dq_c = dq.cast<T>() * expQ<T>(dRdBg.cast<T>() * dbg);
-    const V3<T> dv_c = dv.cast<T>() + dVdBg.cast<T>() * dbg + dVdBa.cast<T>() * dba;
-    const V3<T> dp_c = dp.cast<T>() + dPdBg.cast<T>() * dbg + dPdBa.cast<T>() * dba;
+    const Eigen::Quaternion<T> dq_c = dq.cast<T>() * expQ<T>(timesConstant<T>(dRdBg, dbg));
+    const V3<T> dv_c = dv.cast<T>() + timesConstant<T>(dVdBg, dbg) + timesConstant<T>(dVdBa, dba);
+    const V3<T> dp_c = dp.cast<T>() + timesConstant<T>(dPdBg, dbg) + timesConstant<T>(dPdBa, dba);
     const Eigen::Quaternion<T> qiT = qi.conjugate();
     const T tdt(dt);
     Eigen::Matrix<T, 15, 1> r;
@@ -80,7 +98,7 @@ struct ImuFunctor {
     r.template segment<3>(kErrBg) = bgj - bgi;
     r.template segment<3>(kErrBa) = baj - bai;
     Eigen::Map<Eigen::Matrix<T, 15, 1>> res(out);
-    res = sqrt_info.cast<T>() * r;
+    res = timesConstant<T>(sqrt_info, r);
     return true;
   }
 };
@@ -98,7 +116,8 @@ struct RelativeFunctor {
                  Eigen::Map<const V3<T>>(xb + kNodeP),
                  Eigen::Map<const Eigen::Quaternion<T>>(xb + kNodeQ), e);
     Eigen::Map<Eigen::Matrix<T, 6, 1>> res(out);
-    res = sqrt_info.cast<T>() * Eigen::Map<const Eigen::Matrix<T, 6, 1>>(e);
+    const Eigen::Matrix<T, 6, 1> raw = Eigen::Map<const Eigen::Matrix<T, 6, 1>>(e);
+    res = timesConstant<T>(sqrt_info, raw);
     return true;
   }
 };
@@ -115,7 +134,8 @@ struct AnchoredFunctor {
                  Eigen::Map<const V3<T>>(xb + kNodeP),
                  Eigen::Map<const Eigen::Quaternion<T>>(xb + kNodeQ), e);
     Eigen::Map<Eigen::Matrix<T, 6, 1>> res(out);
-    res = sqrt_info.cast<T>() * Eigen::Map<const Eigen::Matrix<T, 6, 1>>(e);
+    const Eigen::Matrix<T, 6, 1> raw = Eigen::Map<const Eigen::Matrix<T, 6, 1>>(e);
+    res = timesConstant<T>(sqrt_info, raw);
     return true;
   }
 };
