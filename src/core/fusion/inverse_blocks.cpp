@@ -8,7 +8,8 @@
 namespace dynamic_fusion_slam {
 namespace core {
 
-bool diagonalBlocksOfInverse(const Eigen::MatrixXd& H, int block, std::vector<Eigen::MatrixXd>* blocks) {
+bool diagonalBlocksOfInverse(const Eigen::MatrixXd& H, int block,
+                             std::vector<Eigen::MatrixXd>* blocks) {
   blocks->clear();
   const int n = static_cast<int>(H.rows());
   if (block < 1 || n == 0 || H.cols() != n || n % block != 0) return false;

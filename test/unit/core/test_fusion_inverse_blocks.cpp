@@ -21,7 +21,8 @@ Eigen::MatrixXd randomSpd(int n, std::mt19937* rng) {
   // Badly scaled like a pose graph's H (metres, radians, biases): scales 1e-2 .. 1e4.
   Eigen::VectorXd s(n);
   for (int i = 0; i < n; ++i) s(i) = std::pow(10.0, -2.0 + 6.0 * (i % 5) / 4.0);
-  return s.asDiagonal() * (A * A.transpose() + n * Eigen::MatrixXd::Identity(n, n)) * s.asDiagonal();
+  const Eigen::MatrixXd spd = A * A.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+  return s.asDiagonal() * spd * s.asDiagonal();
 }
 }  // namespace
 

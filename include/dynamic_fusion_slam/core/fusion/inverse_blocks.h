@@ -22,10 +22,13 @@ namespace core {
 /// The n / block diagonal blocks of H^-1, in order. Only the lower triangle of @p H is read.
 /// False (and @p blocks cleared) when n is not a multiple of @p block, H is not positive
 /// definite or anything is non-finite.
-bool diagonalBlocksOfInverse(const Eigen::MatrixXd& H, int block, std::vector<Eigen::MatrixXd>* blocks);
+bool diagonalBlocksOfInverse(const Eigen::MatrixXd& H, int block,
+                             std::vector<Eigen::MatrixXd>* blocks);
 
 /// Adds J^T J of a row-compressed sparse J (row pointers, column indices, values; ceres's
 /// CRSMatrix layout) to the lower triangle of the n x n @p H (the upper triangle is left as is).
+/// Consecutive rows with the same columns are taken as one dense block (a rank update); entries
+/// with a column outside [0, n) are skipped.
 void addNormalLower(const std::vector<int>& rows, const std::vector<int>& cols,
                     const std::vector<double>& values, Eigen::MatrixXd* H);
 
