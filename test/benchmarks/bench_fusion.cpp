@@ -10,7 +10,7 @@
 //
 //   bench_fusion [--duration S] [--scenario FILE.yaml ...] [--seeds N] [--configs a,b,...]
 //                [--trace] [--cache DIR] [--set NAME=VALUE ...]
-//                [--trace-fine FROM TO] [--tum DIR]
+//                [--trace-fine FROM TO] [--tum DIR] [--control]
 // (--trace: once per second the error, the mode and every sensor's weight and state;
 //  --trace-fine: the same, every 0.1 s between FROM and TO [s], with the score parts;
 //  --cache: keep each scenario's recorded inputs in DIR/<name>_<duration>s.log and reuse them,
@@ -19,7 +19,10 @@
 //  --tum: write DIR/<scenario>_<config>.tum and DIR/<scenario>_gt.tum for offline analysis;
 //  --seeds N: each scenario also with its seed + 1 .. + N-1 (other noise and world details,
 //  named <name>_seed<seed>), then the ATE over the seeds: one recording's ATE moves by 10-20%
-//  with the noise, more than some of the differences the claims are about)
+//  with the noise, more than some of the differences the claims are about;
+//  --control: also each recording with its faults removed (cached as <name>_control), every
+//  configuration run on it too, and each fault's recovery counted against that run's error at
+//  the same frames as well as against the pre-fault envelope, see eval::recoveryFramesAgainst)
 // Prints one table per scenario and a summary with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
@@ -28,6 +31,8 @@
 #include "dynamic_fusion_slam/core/fusion/input_checks.h"
 #include "dynamic_fusion_slam/core/pipeline/input_log.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_stream.h"
+
+#include "fusion_bench_rows.h"
 
 #include <algorithm>
 #include <chrono>
@@ -41,6 +46,7 @@
 
 namespace dfs = dynamic_fusion_slam;
 using namespace dfs::core;
+using namespace dfs::bench;
 
 namespace {
 
@@ -141,18 +147,6 @@ std::vector<Config> makeConfigs(const sim::ScenarioOptions& so, const std::vecto
   return c;
 }
 
-struct Row {
-  std::string name;
-  double ate = NAN;
-  double tracking = NAN;
-  int recovered = 0, faults = 0, worst_recovery = -1;
-  double mean_recovery = NAN;
-  double median_ms = NAN, p99_ms = NAN, mean_ms = NAN;
-  double replay_s = 0.0;
-  double solve_ms = NAN, marg_ms = NAN, cov_ms = NAN, iterations = NAN, nodes = NAN;
-  std::vector<eval::RecoveryResult> recovery;  ///< per fault, in the schedule's order
-  std::string error;
-};
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
@@ -222,6 +216,9 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
   }
   row.ate = rep.ate.translation.rmse;
   row.tracking = rep.tracking.rate;
+  row.drift_t = rep.drift_stamps;
+  row.drift = rep.drift;
+  row.frame_period = rep.frame_period;
   double sum = 0.0;
   for (const auto& f : rep.faults) {
     ++row.faults;
@@ -298,82 +295,57 @@ void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory
   }
 }
 
-/// One recording (a scenario with one seed; its name carries the seed) and its rows.
-struct Recording {
-  std::string name;
-  std::vector<Row> rows;
-};
+}  // namespace
 
-/// Per scenario (the name in its file), per seed: its recording.
-using RowsBySeed = std::vector<std::pair<std::string, std::vector<Recording>>>;
-
-/// Over the seeds of each scenario: per configuration the mean and standard deviation of the
-/// ATE and the worst recovery of any seed, then the reduction of adaptive fusion against each
-/// baseline from the mean ATEs and per seed.
-void printSeedSummary(const RowsBySeed& by_seed) {
-  std::printf("\n== over seeds: ATE mean +- std [m] (worst recovery of any seed [frames]); "
-              "reduction 1 - adaptive / baseline of the means (per seed)\n");
-  for (const auto& sc : by_seed) {
-    std::vector<std::string> names;
-    for (const auto& rec : sc.second)
-      for (const auto& r : rec.rows)
-        if (std::find(names.begin(), names.end(), r.name) == names.end()) names.push_back(r.name);
-    std::map<std::string, std::vector<double>> ate;  // per config, per seed (NAN: missing)
-    std::map<std::string, int> worst;
-    std::map<std::string, bool> unrecovered;
-    for (const auto& rec : sc.second) {
-      for (const auto& n : names) {
-        double v = NAN;
-        for (const auto& r : rec.rows) {
-          if (r.name != n || !r.error.empty()) continue;
-          v = r.ate;
-          worst[n] = std::max(worst[n], r.worst_recovery);
-          if (r.recovered < r.faults) unrecovered[n] = true;
-        }
-        ate[n].push_back(v);
-      }
+/// The recorded front-end outputs of scenario @p so: from the cache when it has them, else
+/// simulated and run through the front-ends (and cached). Prints the recording's header line.
+bool obtainInputs(const sim::ScenarioOptions& so, const std::string& cache, InputLog* log) {
+  const std::string cached = cache.empty() ? ""
+                                           : cache + "/" + so.name + "_" +
+                                                 std::to_string(static_cast<int>(so.duration)) + "s.log";
+  std::string why;
+  if (!cached.empty() && loadInputLog(cached, log, &why)) {
+    std::printf("\n== %s: %.0f s, %zu inputs from %s\n", so.name.c_str(), so.duration,
+                log->inputs.size(), cached.c_str());
+  } else {
+    sim::Simulator simulator(so);
+    Pipeline recorder(std::make_unique<RecordingEstimator>(&log->inputs));
+    SimFrontEnds fe;
+    const std::string err = configureSimFrontEnds(recorder, simulator, fe);
+    if (!err.empty()) {
+      std::fprintf(stderr, "%s: %s\n", so.name.c_str(), err.c_str());
+      return false;
     }
-    std::printf("%s (%zu seeds)\n", sc.first.c_str(), sc.second.size());
-    auto mean = [](const std::vector<double>& v) {
-      double s = 0.0;
-      int n = 0;
-      for (double x : v)
-        if (std::isfinite(x)) s += x, ++n;
-      return n ? s / n : NAN;
-    };
-    for (const auto& n : names) {
-      const std::vector<double>& v = ate[n];
-      const double m = mean(v);
-      if (!std::isfinite(m)) {  // e.g. wheels only where there are no wheels
-        std::printf("  %-28s no ATE\n", n.c_str());
-        continue;
-      }
-      double ss = 0.0;
-      int cnt = 0;
-      for (double x : v)
-        if (std::isfinite(x)) ss += (x - m) * (x - m), ++cnt;
-      const double sd = cnt > 1 ? std::sqrt(ss / (cnt - 1)) : 0.0;
-      std::printf("  %-28s %.3f +- %.3f (worst %d%s)", n.c_str(), m, sd, worst[n],
-                  unrecovered[n] ? ", a fault never recovered" : "");
-      if (n != "adaptive" && ate.count("adaptive")) {
-        std::printf("  adaptive %+.0f%% (", 100.0 * (1.0 - mean(ate["adaptive"]) / m));
-        for (std::size_t k = 0; k < v.size(); ++k) {
-          std::printf("%s%+.0f%%", k ? " " : "", 100.0 * (1.0 - ate["adaptive"][k] / v[k]));
-        }
-        std::printf(")");
-      }
-      std::printf("\n");
+    SimStreamSink sink(recorder, simulator.rig(), fe);
+    const auto t0 = std::chrono::steady_clock::now();
+    simulator.run(sink);
+    const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> frontend_ms;
+    for (const auto& l : recorder.latencies()) frontend_ms.push_back(l.milliseconds);
+    std::printf("\n== %s: %.0f s, %zu inputs (%ld lidar sweeps / %ld valid, %ld camera frames / "
+                "%ld valid), simulated + front-ends in %.1f s; front-end ms median %.1f p99 %.1f\n",
+                so.name.c_str(), so.duration, log->inputs.size(), recorder.lidarSweeps(),
+                recorder.lidarValid(), recorder.visualFrames(), recorder.visualValid(), sim_s,
+                percentile(frontend_ms, 0.5), percentile(frontend_ms, 0.99));
+    log->ground_truth = sink.ground_truth;
+    log->ground_truth_states = sink.ground_truth_states;
+    if (!cached.empty() && !saveInputLog(cached, *log, &why)) {
+      std::printf("  (not cached: %s)\n", why.c_str());
     }
   }
+  if (log->ground_truth_states.empty()) {
+    std::fprintf(stderr, "%s: no ground truth\n", so.name.c_str());
+    return false;
+  }
+  return true;
 }
-
-}  // namespace
 
 int main(int argc, char** argv) {
   double duration = 60.0;
   std::vector<std::string> scenarios;
   std::vector<std::string> only;
   bool trace = false;
+  bool with_control = false;  // also each recording without its faults: recovery against it
   std::string cache, tum_dir;
   std::vector<std::string> sets;
   double fine_from = 0.0, fine_to = 0.0;
@@ -403,6 +375,8 @@ int main(int argc, char** argv) {
       tum_dir = argv[++i];
     } else if (a == "--trace") {
       trace = true;
+    } else if (a == "--control") {
+      with_control = true;
     } else if (a == "--trace-fine" && i + 2 < argc) {
       trace = true;
       fine_from = std::atof(argv[++i]);
@@ -412,7 +386,7 @@ int main(int argc, char** argv) {
       std::string item;
       while (std::getline(ss, item, ',')) only.push_back(item);
     } else {
-      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--seeds N] [--configs a,b] [--trace] [--trace-fine FROM TO] [--cache DIR] [--set NAME=VALUE ...] [--tum DIR]\n");
+      std::fprintf(stderr, "usage: bench_fusion [--duration S] [--scenario FILE.yaml ...] [--seeds N] [--configs a,b] [--trace] [--trace-fine FROM TO] [--control] [--cache DIR] [--set NAME=VALUE ...] [--tum DIR]\n");
       return 2;
     }
   }
@@ -438,39 +412,13 @@ int main(int argc, char** argv) {
       by_seed.back().second.push_back(Recording{so.name, {}});
       std::vector<Row>& rows = by_seed.back().second.back().rows;
       InputLog log;
-      const std::string cached =
-          cache.empty() ? "" : cache + "/" + so.name + "_" + std::to_string(static_cast<int>(so.duration)) + "s.log";
-      std::string why;
-      if (!cached.empty() && loadInputLog(cached, &log, &why)) {
-        std::printf("\n== %s: %.0f s, %zu inputs from %s\n", so.name.c_str(), so.duration,
-                    log.inputs.size(), cached.c_str());
-      } else {
-        sim::Simulator simulator(so);
-        Pipeline recorder(std::make_unique<RecordingEstimator>(&log.inputs));
-        SimFrontEnds fe;
-        const std::string err = configureSimFrontEnds(recorder, simulator, fe);
-        if (!err.empty()) {
-          std::fprintf(stderr, "%s: %s\n", so.name.c_str(), err.c_str());
-          return 1;
-        }
-        SimStreamSink sink(recorder, simulator.rig(), fe);
-        const auto t0 = std::chrono::steady_clock::now();
-        simulator.run(sink);
-        const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::vector<double> frontend_ms;
-        for (const auto& l : recorder.latencies()) frontend_ms.push_back(l.milliseconds);
-        std::printf("\n== %s: %.0f s, %zu inputs (%ld lidar sweeps / %ld valid, %ld camera frames / "
-                    "%ld valid), simulated + front-ends in %.1f s; front-end ms median %.1f p99 %.1f\n",
-                    so.name.c_str(), so.duration, log.inputs.size(), recorder.lidarSweeps(),
-                    recorder.lidarValid(), recorder.visualFrames(), recorder.visualValid(), sim_s,
-                    percentile(frontend_ms, 0.5), percentile(frontend_ms, 0.99));
-        log.ground_truth = sink.ground_truth;
-        log.ground_truth_states = sink.ground_truth_states;
-        if (!cached.empty() && !saveInputLog(cached, log, &why)) std::printf("  (not cached: %s)\n", why.c_str());
-      }
-      if (log.ground_truth_states.empty()) {
-        std::fprintf(stderr, "%s: no ground truth\n", so.name.c_str());
-        return 1;
+      if (!obtainInputs(so, cache, &log)) return 1;
+      InputLog control;
+      if (with_control) {
+        sim::ScenarioOptions sc = so;
+        sc.faults.clear();
+        sc.name += "_control";
+        if (!obtainInputs(sc, cache, &control)) return 1;
       }
       const std::vector<RecordedInput>& inputs = log.inputs;
       printConsistency(inputs, log.ground_truth);
@@ -487,7 +435,12 @@ int main(int argc, char** argv) {
       for (const Config& c : makeConfigs(so, sets, only)) {
         if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
         const std::string tum = tum_dir.empty() ? "" : tum_dir + "/" + so.name + "_" + c.name + ".tum";
-        const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum);
+        Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum);
+        if (with_control) {
+          const Row rc = runConfig(c, control.inputs, control.ground_truth_states.front(),
+                                   control.ground_truth, faults, false, 0.0, 0.0, "");
+          recoverAgainstControl(rc, faults, &r);
+        }
         rows.push_back(r);
         if (!r.error.empty()) {
           std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
@@ -502,6 +455,13 @@ int main(int argc, char** argv) {
                       1e3 * r.recovery[i].envelope);
         }
         std::printf("\n");
+        if (!r.vs_control.empty()) {
+          std::printf("%-12s   against the run without faults [frames]:", "");
+          for (std::size_t i = 0; i < r.vs_control.size() && i < faults.size(); ++i) {
+            std::printf(" %.0f-%.0f: %d", faults[i].t0, faults[i].t1, r.vs_control[i]);
+          }
+          std::printf("\n");
+        }
         std::printf("%-12s   mean per solve: %.2f ms total = solve %.2f + marginalise %.2f + covariance %.2f; %.1f iterations, %.1f nodes\n",
                     "", r.mean_ms, r.solve_ms, r.marg_ms, r.cov_ms, r.iterations, r.nodes);
       }

@@ -114,6 +114,8 @@ EvaluationReport evaluate(const Trajectory& gt, const Trajectory& est,
     const std::vector<double> drift =
         localDriftSeries(assoc.gt, aligned, options.drift_window_frames);
     const std::vector<double> matched_stamps = stampsOf(assoc.est);
+    rep.drift_stamps = matched_stamps;
+    rep.drift = drift;
     std::vector<FaultOutcome> outcomes;
     // Recoveries in the order of the faults' starts. The reference of a fault leaves out the
     // other faults, widened by the drift window (a frame's drift looks back over it), and an

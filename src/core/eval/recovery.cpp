@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 
 namespace dynamic_fusion_slam {
@@ -23,17 +24,22 @@ std::string RecoveryOptions::validate() const {
   return "";
 }
 
-RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vector<double>& errors,
-                              const FaultWindow& fault, const RecoveryOptions& options,
-                              const std::vector<FaultWindow>& excluded) {
+namespace {
+
+/// recoveryFrames with an optional per-frame reference (aligned with the stamps): a frame is
+/// inside when its error <= reference + margin, or <= pre-fault mean + margin without one.
+RecoveryResult recoveryImpl(const std::vector<double>& stamps, const std::vector<double>& errors,
+                            const std::vector<double>* reference, const FaultWindow& fault,
+                            const RecoveryOptions& options,
+                            const std::vector<FaultWindow>& excluded) {
   RecoveryResult r;
   const std::string bad = options.validate();
   if (!bad.empty()) {
     r.error = "recovery: invalid options: " + bad;
     return r;
   }
-  if (stamps.size() != errors.size()) {
-    r.error = "recovery: stamps and errors differ in size";
+  if (stamps.size() != errors.size() || (reference && reference->size() != stamps.size())) {
+    r.error = "recovery: stamps, errors (and reference) differ in size";
     return r;
   }
   if (!std::isfinite(fault.t0) || !std::isfinite(fault.t1) || fault.t1 < fault.t0) {
@@ -79,7 +85,8 @@ RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vect
   double var = 0.0;
   for (double e : pre) var += (e - r.pre_mean) * (e - r.pre_mean);
   r.pre_std = std::sqrt(var / static_cast<double>(pre.size()));
-  r.envelope = r.pre_mean + std::max(options.k_sigma * r.pre_std, options.min_margin);
+  r.margin = std::max(options.k_sigma * r.pre_std, options.min_margin);
+  r.envelope = r.pre_mean + r.margin;
 
   const std::size_t p = static_cast<std::size_t>(
       std::upper_bound(stamps.begin(), stamps.end(), fault.t1) - stamps.begin());
@@ -87,7 +94,8 @@ RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vect
   const std::size_t hold = static_cast<std::size_t>(options.hold_frames);
   std::size_t run = 0;  // consecutive inside frames ending at k
   for (std::size_t k = p; k < stamps.size(); ++k) {
-    const bool inside = std::isfinite(errors[k]) && errors[k] <= r.envelope;
+    const double limit = reference ? (*reference)[k] + r.margin : r.envelope;
+    const bool inside = std::isfinite(errors[k]) && std::isfinite(limit) && errors[k] <= limit;
     run = inside ? run + 1 : 0;
     if (run == hold) {
       r.recovery_frames = static_cast<int>(k + 1 - hold - p);
@@ -96,6 +104,39 @@ RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vect
   }
   r.ok = true;
   return r;
+}
+
+}  // namespace
+
+RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vector<double>& errors,
+                              const FaultWindow& fault, const RecoveryOptions& options,
+                              const std::vector<FaultWindow>& excluded) {
+  return recoveryImpl(stamps, errors, nullptr, fault, options, excluded);
+}
+
+RecoveryResult recoveryFramesAgainst(const std::vector<double>& stamps,
+                                     const std::vector<double>& errors,
+                                     const std::vector<double>& reference, const FaultWindow& fault,
+                                     const RecoveryOptions& options,
+                                     const std::vector<FaultWindow>& excluded) {
+  return recoveryImpl(stamps, errors, &reference, fault, options, excluded);
+}
+
+std::vector<double> resampleNearest(const std::vector<double>& from_stamps,
+                                    const std::vector<double>& from_values,
+                                    const std::vector<double>& stamps, double tolerance) {
+  std::vector<double> out(stamps.size(), std::numeric_limits<double>::quiet_NaN());
+  if (from_stamps.size() != from_values.size() || from_stamps.empty()) return out;
+  for (std::size_t k = 0; k < stamps.size(); ++k) {
+    const auto it = std::lower_bound(from_stamps.begin(), from_stamps.end(), stamps[k]);
+    std::size_t best = static_cast<std::size_t>(it - from_stamps.begin());
+    if (best == from_stamps.size() ||
+        (best > 0 && stamps[k] - from_stamps[best - 1] < from_stamps[best] - stamps[k])) {
+      --best;
+    }
+    if (std::abs(from_stamps[best] - stamps[k]) <= tolerance) out[k] = from_values[best];
+  }
+  return out;
 }
 
 bool parseFaultWindows(const std::string& text, std::vector<FaultWindow>* windows,

@@ -186,3 +186,50 @@ TEST(EvalRecovery, ParseFaultWindows) {
   EXPECT_FALSE(parseFaultWindows("1:nan", &w, &error));
   EXPECT_FALSE(parseFaultWindows("", &w, &error));
 }
+
+TEST(EvalRecovery, AgainstAControlRun) {
+  // After the fault the normal drift of this place is higher (a control run without the fault
+  // has 8 there): 9 9 8.5 8.5 ... is back to normal at once against the control (margin 3),
+  // never against the pre-fault envelope of 5.
+  std::vector<double> post{9, 9};
+  for (int i = 0; i < 20; ++i) post.push_back(8.5);
+  const Series s = craft(post);
+  std::vector<double> control(s.e.size(), 2.0);
+  for (std::size_t k = 60; k < control.size(); ++k) control[k] = 8.0;
+  const RecoveryResult plain = recoveryFrames(s.t, s.e, fault(), opts());
+  ASSERT_TRUE(plain.ok) << plain.error;
+  EXPECT_EQ(plain.recovery_frames, -1);
+  const RecoveryResult r = recoveryFramesAgainst(s.t, s.e, control, fault(), opts());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_DOUBLE_EQ(r.margin, 3.0);
+  EXPECT_DOUBLE_EQ(r.envelope, 5.0);
+  EXPECT_EQ(r.recovery_frames, 0);
+  // 12 above the control's 8 + 3 for the first three frames: recovery 3.
+  std::vector<double> e = s.e;
+  for (std::size_t k = 60; k < 63; ++k) e[k] = 12.0;
+  EXPECT_EQ(recoveryFramesAgainst(s.t, e, control, fault(), opts()).recovery_frames, 3);
+  // A frame the control has no value for is outside.
+  std::vector<double> gap = control;
+  gap[61] = std::nan("");
+  EXPECT_EQ(recoveryFramesAgainst(s.t, s.e, gap, fault(), opts()).recovery_frames, 2);
+  // Sizes must agree.
+  std::vector<double> short_control(control.begin(), control.end() - 1);
+  EXPECT_FALSE(recoveryFramesAgainst(s.t, s.e, short_control, fault(), opts()).ok);
+}
+
+TEST(EvalRecovery, ResampleNearestWithinTolerance) {
+  const std::vector<double> from_t{0.0, 0.05, 0.10, 0.20};
+  const std::vector<double> from_v{1.0, 2.0, 3.0, 4.0};
+  const std::vector<double> t{-0.5, 0.01, 0.04, 0.075, 0.14, 0.16, 0.21, 1.0};
+  const std::vector<double> v = resampleNearest(from_t, from_v, t, 0.025);
+  ASSERT_EQ(v.size(), t.size());
+  EXPECT_TRUE(std::isnan(v[0]));   // 0.5 s before the first
+  EXPECT_DOUBLE_EQ(v[1], 1.0);
+  EXPECT_DOUBLE_EQ(v[2], 2.0);
+  EXPECT_DOUBLE_EQ(v[3], 2.0);     // 0.025 from both 0.05 and 0.10: the earlier one
+  EXPECT_TRUE(std::isnan(v[4]));   // 0.04 from 0.10, 0.06 from 0.20
+  EXPECT_TRUE(std::isnan(v[5]));
+  EXPECT_DOUBLE_EQ(v[6], 4.0);
+  EXPECT_TRUE(std::isnan(v[7]));
+  EXPECT_TRUE(std::isnan(resampleNearest({}, {}, t, 1.0)[3]));
+}

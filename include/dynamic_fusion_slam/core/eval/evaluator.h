@@ -71,6 +71,10 @@ struct EvaluationReport {
   double path_length = 0.0;           ///< ground-truth path length over the tracking span [m]
   double frame_period = 0.0;          ///< median interval of the matched estimates [s]
   std::vector<FaultReport> faults;
+  /// With faults: the per-frame error the recoveries use (local drift, rpe.h) and its stamps
+  /// (the matched estimates'), e.g. for recoveryFramesAgainst() with a control run's.
+  std::vector<double> drift_stamps;
+  std::vector<double> drift;
   bool has_ici = false;
   IciResult ici;
   double ati = 0.0;                   ///< NaN when undefined

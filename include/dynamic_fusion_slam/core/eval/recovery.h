@@ -60,6 +60,7 @@ struct RecoveryResult {
   std::string error;
   int recovery_frames = -1;     ///< frames after t1 until back inside (-1: never)
   double envelope = 0.0;        ///< mean + margin of the pre-fault error
+  double margin = 0.0;          ///< max(k_sigma * std, min_margin) of the pre-fault error
   double pre_mean = 0.0;
   double pre_std = 0.0;
   std::size_t pre_frames = 0;   ///< finite pre-fault errors used
@@ -78,6 +79,28 @@ RecoveryResult recoveryFrames(const std::vector<double>& stamps, const std::vect
                               const FaultWindow& fault,
                               const RecoveryOptions& options = RecoveryOptions(),
                               const std::vector<FaultWindow>& excluded = {});
+
+/**
+ * Recovery against a control: the same as recoveryFrames() except that frame k is inside when
+ * e_k <= reference_k + margin, where reference_k is the error of a control run without the
+ * fault at the same frame (aligned with `stamps`, e.g. by resampleNearest(); NaN: outside) and
+ * the margin is the one of the envelope (max(k_sigma * std, min_margin) of the pre-fault
+ * errors). The pre-fault envelope measures "normal" by the estimator's errors before the fault,
+ * but the local drift changes along a trajectory by more than its spread: on indoor_hall_faults
+ * a control run with the camera darkness at 8-12 s weakened to nothing still "took" 49 frames
+ * to get back inside. Against the control the place's own drift is the reference.
+ */
+RecoveryResult recoveryFramesAgainst(const std::vector<double>& stamps,
+                                     const std::vector<double>& errors,
+                                     const std::vector<double>& reference, const FaultWindow& fault,
+                                     const RecoveryOptions& options = RecoveryOptions(),
+                                     const std::vector<FaultWindow>& excluded = {});
+
+/// The values of (from_stamps, from_values) at the nearest stamp to each of `stamps` within
+/// `tolerance` [s] (NaN where there is none). from_stamps increasing.
+std::vector<double> resampleNearest(const std::vector<double>& from_stamps,
+                                    const std::vector<double>& from_values,
+                                    const std::vector<double>& stamps, double tolerance);
 
 /**
  * Parse "t0:t1,t0:t1" into windows; false (with `error`) on a malformed entry or t1 < t0.

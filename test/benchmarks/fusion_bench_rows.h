@@ -1,0 +1,144 @@
+// bench_fusion's result rows and what is computed over them: the recovery against a run
+// without faults (--control) and the summary over the seeds of each scenario (--seeds).
+#pragma once
+
+#include "dynamic_fusion_slam/core/eval/evaluator.h"
+#include "dynamic_fusion_slam/core/eval/recovery.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace dynamic_fusion_slam {
+namespace bench {
+
+namespace eval = core::eval;
+
+/// One configuration's results on one recording.
+struct Row {
+  std::string name;
+  double ate = NAN;
+  double tracking = NAN;
+  int recovered = 0, faults = 0, worst_recovery = -1;
+  double mean_recovery = NAN;
+  double median_ms = NAN, p99_ms = NAN, mean_ms = NAN;
+  double replay_s = 0.0;
+  double solve_ms = NAN, marg_ms = NAN, cov_ms = NAN, iterations = NAN, nodes = NAN;
+  std::vector<eval::RecoveryResult> recovery;  ///< per fault, in the schedule's order
+  std::vector<double> drift_t, drift;          ///< the per-frame error the recoveries use
+  double frame_period = NAN;
+  std::vector<int> vs_control;                 ///< --control: per fault, against the control
+  int worst_vs_control = -1;
+  bool unrecovered_vs_control = false;
+  std::string error;
+};
+
+/// --control: each fault's recovery with the control run's per-frame error (the same
+/// configuration on the recording without faults) as the reference (eval::recoveryFramesAgainst;
+/// the other faults, widened by the drift window, stay out of the margin's statistics).
+inline void recoverAgainstControl(const Row& control, const std::vector<eval::FaultWindow>& faults,
+                           Row* row) {
+  if (!row->error.empty() || !control.error.empty() || row->drift.empty()) return;
+  const eval::EvaluationOptions eo;
+  const std::vector<double> ref =
+      eval::resampleNearest(control.drift_t, control.drift, row->drift_t, 0.5 * row->frame_period);
+  const double look_back = eo.drift_window_frames * row->frame_period;
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    std::vector<eval::FaultWindow> others;
+    for (std::size_t j = 0; j < faults.size(); ++j) {
+      if (j != i) others.push_back({faults[j].t0, faults[j].t1 + look_back});
+    }
+    const eval::RecoveryResult r =
+        eval::recoveryFramesAgainst(row->drift_t, row->drift, ref, faults[i], eo.recovery, others);
+    const int frames = r.ok ? r.recovery_frames : -1;
+    row->vs_control.push_back(frames);
+    if (frames < 0) row->unrecovered_vs_control = true;
+    row->worst_vs_control = std::max(row->worst_vs_control, frames);
+  }
+}
+
+/// One recording (a scenario with one seed; its name carries the seed) and its rows.
+struct Recording {
+  std::string name;
+  std::vector<Row> rows;
+};
+
+/// Per scenario (the name in its file), per seed: its recording.
+using RowsBySeed = std::vector<std::pair<std::string, std::vector<Recording>>>;
+
+/// Over the seeds of each scenario: per configuration the mean and standard deviation of the
+/// ATE and the worst recovery of any seed, then the reduction of adaptive fusion against each
+/// baseline from the mean ATEs and per seed.
+inline void printSeedSummary(const RowsBySeed& by_seed) {
+  std::printf("\n== over seeds: ATE mean +- std [m] (worst recovery of any seed [frames]); "
+              "reduction 1 - adaptive / baseline of the means (per seed)\n");
+  for (const auto& sc : by_seed) {
+    std::vector<std::string> names;
+    for (const auto& rec : sc.second)
+      for (const auto& r : rec.rows)
+        if (std::find(names.begin(), names.end(), r.name) == names.end()) names.push_back(r.name);
+    std::map<std::string, std::vector<double>> ate;  // per config, per seed (NAN: missing)
+    std::map<std::string, int> worst, worst_control;
+    std::map<std::string, bool> unrecovered, unrecovered_control, has_control;
+    for (const auto& rec : sc.second) {
+      for (const auto& n : names) {
+        double v = NAN;
+        for (const auto& r : rec.rows) {
+          if (r.name != n || !r.error.empty()) continue;
+          v = r.ate;
+          worst[n] = std::max(worst[n], r.worst_recovery);
+          if (r.recovered < r.faults) unrecovered[n] = true;
+          if (!r.vs_control.empty()) {
+            has_control[n] = true;
+            worst_control[n] = std::max(worst_control[n], r.worst_vs_control);
+            if (r.unrecovered_vs_control) unrecovered_control[n] = true;
+          }
+        }
+        ate[n].push_back(v);
+      }
+    }
+    std::printf("%s (%zu seeds)\n", sc.first.c_str(), sc.second.size());
+    auto mean = [](const std::vector<double>& v) {
+      double s = 0.0;
+      int n = 0;
+      for (double x : v)
+        if (std::isfinite(x)) s += x, ++n;
+      return n ? s / n : NAN;
+    };
+    for (const auto& n : names) {
+      const std::vector<double>& v = ate[n];
+      const double m = mean(v);
+      if (!std::isfinite(m)) {  // e.g. wheels only where there are no wheels
+        std::printf("  %-28s no ATE\n", n.c_str());
+        continue;
+      }
+      double ss = 0.0;
+      int cnt = 0;
+      for (double x : v)
+        if (std::isfinite(x)) ss += (x - m) * (x - m), ++cnt;
+      const double sd = cnt > 1 ? std::sqrt(ss / (cnt - 1)) : 0.0;
+      std::printf("  %-28s %.3f +- %.3f (worst %d%s", n.c_str(), m, sd, worst[n],
+                  unrecovered[n] ? ", a fault never recovered" : "");
+      if (has_control[n]) {
+        std::printf("; against the runs without faults %d%s", worst_control[n],
+                    unrecovered_control[n] ? ", a fault never recovered" : "");
+      }
+      std::printf(")");
+      if (n != "adaptive" && ate.count("adaptive")) {
+        std::printf("  adaptive %+.0f%% (", 100.0 * (1.0 - mean(ate["adaptive"]) / m));
+        for (std::size_t k = 0; k < v.size(); ++k) {
+          std::printf("%s%+.0f%%", k ? " " : "", 100.0 * (1.0 - ate["adaptive"][k] / v[k]));
+        }
+        std::printf(")");
+      }
+      std::printf("\n");
+    }
+  }
+}
+
+}  // namespace bench
+}  // namespace dynamic_fusion_slam
