@@ -147,7 +147,6 @@ std::vector<Config> makeConfigs(const sim::ScenarioOptions& so, const std::vecto
   return c;
 }
 
-
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -295,14 +294,11 @@ void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory
   }
 }
 
-}  // namespace
-
 /// The recorded front-end outputs of scenario @p so: from the cache when it has them, else
 /// simulated and run through the front-ends (and cached). Prints the recording's header line.
 bool obtainInputs(const sim::ScenarioOptions& so, const std::string& cache, InputLog* log) {
-  const std::string cached = cache.empty() ? ""
-                                           : cache + "/" + so.name + "_" +
-                                                 std::to_string(static_cast<int>(so.duration)) + "s.log";
+  const std::string seconds = std::to_string(static_cast<int>(so.duration));
+  const std::string cached = cache.empty() ? "" : cache + "/" + so.name + "_" + seconds + "s.log";
   std::string why;
   if (!cached.empty() && loadInputLog(cached, log, &why)) {
     std::printf("\n== %s: %.0f s, %zu inputs from %s\n", so.name.c_str(), so.duration,
@@ -339,6 +335,8 @@ bool obtainInputs(const sim::ScenarioOptions& so, const std::string& cache, Inpu
   }
   return true;
 }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   double duration = 60.0;

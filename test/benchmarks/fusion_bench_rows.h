@@ -40,8 +40,8 @@ struct Row {
 /// --control: each fault's recovery with the control run's per-frame error (the same
 /// configuration on the recording without faults) as the reference (eval::recoveryFramesAgainst;
 /// the other faults, widened by the drift window, stay out of the margin's statistics).
-inline void recoverAgainstControl(const Row& control, const std::vector<eval::FaultWindow>& faults,
-                           Row* row) {
+inline void recoverAgainstControl(const Row& control,
+                                  const std::vector<eval::FaultWindow>& faults, Row* row) {
   if (!row->error.empty() || !control.error.empty() || row->drift.empty()) return;
   const eval::EvaluationOptions eo;
   const std::vector<double> ref =
