@@ -1,5 +1,6 @@
 #include "dynamic_fusion_slam/core/eval/recovery.h"
 
+#include "dynamic_fusion_slam/core/eval/association.h"
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
 
 #include <algorithm>
@@ -128,12 +129,7 @@ std::vector<double> resampleNearest(const std::vector<double>& from_stamps,
   std::vector<double> out(stamps.size(), std::numeric_limits<double>::quiet_NaN());
   if (from_stamps.size() != from_values.size() || from_stamps.empty()) return out;
   for (std::size_t k = 0; k < stamps.size(); ++k) {
-    const auto it = std::lower_bound(from_stamps.begin(), from_stamps.end(), stamps[k]);
-    std::size_t best = static_cast<std::size_t>(it - from_stamps.begin());
-    if (best == from_stamps.size() ||
-        (best > 0 && stamps[k] - from_stamps[best - 1] < from_stamps[best] - stamps[k])) {
-      --best;
-    }
+    const std::size_t best = nearestIndex(from_stamps, stamps[k]);
     if (std::abs(from_stamps[best] - stamps[k]) <= tolerance) out[k] = from_values[best];
   }
   return out;

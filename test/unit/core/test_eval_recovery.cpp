@@ -226,10 +226,12 @@ TEST(EvalRecovery, ResampleNearestWithinTolerance) {
   EXPECT_TRUE(std::isnan(v[0]));   // 0.5 s before the first
   EXPECT_DOUBLE_EQ(v[1], 1.0);
   EXPECT_DOUBLE_EQ(v[2], 2.0);
-  EXPECT_DOUBLE_EQ(v[3], 2.0);     // 0.025 from both 0.05 and 0.10: the earlier one
+  EXPECT_DOUBLE_EQ(v[3], 2.0);     // 0.025 from both 0.05 and 0.10 (to rounding): the earlier
   EXPECT_TRUE(std::isnan(v[4]));   // 0.04 from 0.10, 0.06 from 0.20
   EXPECT_TRUE(std::isnan(v[5]));
   EXPECT_DOUBLE_EQ(v[6], 4.0);
   EXPECT_TRUE(std::isnan(v[7]));
   EXPECT_TRUE(std::isnan(resampleNearest({}, {}, t, 1.0)[3]));
+  // An exact tie (binary fractions) goes to the earlier stamp.
+  EXPECT_DOUBLE_EQ(resampleNearest({0.0, 0.5}, {1.0, 2.0}, {0.25}, 0.5)[0], 1.0);
 }

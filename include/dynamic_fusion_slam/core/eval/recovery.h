@@ -97,7 +97,8 @@ RecoveryResult recoveryFramesAgainst(const std::vector<double>& stamps,
                                      const std::vector<FaultWindow>& excluded = {});
 
 /// The values of (from_stamps, from_values) at the nearest stamp to each of `stamps` within
-/// `tolerance` [s] (NaN where there is none). from_stamps increasing.
+/// `tolerance` [s] (NaN where there is none; nearestIndex() of association.h, so a tie goes to
+/// the earlier stamp). from_stamps increasing.
 std::vector<double> resampleNearest(const std::vector<double>& from_stamps,
                                     const std::vector<double>& from_values,
                                     const std::vector<double>& stamps, double tolerance);
