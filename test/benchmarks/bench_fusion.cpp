@@ -187,9 +187,12 @@ void printTrace(const ReplayResult& r, const Trajectory& gt, double fine_from, d
   }
 }
 
+/// One configuration on one recording; `control` (may be null): the same configuration's drift
+/// on the recording without faults, against which each fault's recovery is counted too.
 Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const NavState& init,
               const Trajectory& gt, const std::vector<eval::FaultWindow>& faults, bool trace,
-              double fine_from, double fine_to, const std::string& tum_path) {
+              double fine_from, double fine_to, const std::string& tum_path,
+              const eval::DriftSeries* control = nullptr) {
   Row row;
   row.name = cfg.name;
   auto est = makeEstimator(cfg.options);
@@ -208,20 +211,24 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
   eval::EvaluationOptions eo;
   eo.association.max_dt = 0.02;
   eo.gap_threshold = 0.5;
-  const eval::EvaluationReport rep = eval::evaluate(gt, r.trajectory, faults, nullptr, eo);
+  const eval::EvaluationReport rep = eval::evaluate(gt, r.trajectory, faults, nullptr, eo, control);
   if (!rep.ok) {
     row.error = rep.error;
     return row;
   }
   row.ate = rep.ate.translation.rmse;
   row.tracking = rep.tracking.rate;
-  row.drift_t = rep.drift_stamps;
   row.drift = rep.drift;
-  row.frame_period = rep.frame_period;
   double sum = 0.0;
   for (const auto& f : rep.faults) {
     ++row.faults;
     row.recovery.push_back(f.recovery);
+    if (f.has_control) {
+      const int frames = f.recovery_vs_control.ok ? f.recovery_vs_control.recovery_frames : -1;
+      row.vs_control.push_back(frames);
+      if (frames < 0) row.unrecovered_vs_control = true;
+      row.worst_vs_control = std::max(row.worst_vs_control, frames);
+    }
     if (f.recovery.ok && f.recovery.recovery_frames >= 0) {
       ++row.recovered;
       sum += f.recovery.recovery_frames;
@@ -433,12 +440,14 @@ int main(int argc, char** argv) {
       for (const Config& c : makeConfigs(so, sets, only)) {
         if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
         const std::string tum = tum_dir.empty() ? "" : tum_dir + "/" + so.name + "_" + c.name + ".tum";
-        Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum);
+        Row rc;  // the same configuration without the faults (--control)
         if (with_control) {
-          const Row rc = runConfig(c, control.inputs, control.ground_truth_states.front(),
-                                   control.ground_truth, faults, false, 0.0, 0.0, "");
-          recoverAgainstControl(rc, faults, &r);
+          rc = runConfig(c, control.inputs, control.ground_truth_states.front(), control.ground_truth, faults,
+                         false, 0.0, 0.0, "");
         }
+        const bool has_control = with_control && rc.error.empty() && !rc.drift.values.empty();
+        const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum,
+                                has_control ? &rc.drift : nullptr);
         rows.push_back(r);
         if (!r.error.empty()) {
           std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());

@@ -1,9 +1,7 @@
-// bench_fusion's result rows and what is computed over them: the recovery against a run
-// without faults (--control) and the summary over the seeds of each scenario (--seeds).
+// bench_fusion's result rows and the summary over the seeds of each scenario (--seeds).
 #pragma once
 
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
-#include "dynamic_fusion_slam/core/eval/recovery.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,37 +27,12 @@ struct Row {
   double replay_s = 0.0;
   double solve_ms = NAN, marg_ms = NAN, cov_ms = NAN, iterations = NAN, nodes = NAN;
   std::vector<eval::RecoveryResult> recovery;  ///< per fault, in the schedule's order
-  std::vector<double> drift_t, drift;          ///< the per-frame error the recoveries use
-  double frame_period = NAN;
-  std::vector<int> vs_control;                 ///< --control: per fault, against the control
+  eval::DriftSeries drift;                     ///< the per-frame error the recoveries use
+  std::vector<int> vs_control;                 ///< --control: per fault, against the control run
   int worst_vs_control = -1;
   bool unrecovered_vs_control = false;
   std::string error;
 };
-
-/// --control: each fault's recovery with the control run's per-frame error (the same
-/// configuration on the recording without faults) as the reference (eval::recoveryFramesAgainst;
-/// the other faults, widened by the drift window, stay out of the margin's statistics).
-inline void recoverAgainstControl(const Row& control,
-                                  const std::vector<eval::FaultWindow>& faults, Row* row) {
-  if (!row->error.empty() || !control.error.empty() || row->drift.empty()) return;
-  const eval::EvaluationOptions eo;
-  const std::vector<double> ref =
-      eval::resampleNearest(control.drift_t, control.drift, row->drift_t, 0.5 * row->frame_period);
-  const double look_back = eo.drift_window_frames * row->frame_period;
-  for (std::size_t i = 0; i < faults.size(); ++i) {
-    std::vector<eval::FaultWindow> others;
-    for (std::size_t j = 0; j < faults.size(); ++j) {
-      if (j != i) others.push_back({faults[j].t0, faults[j].t1 + look_back});
-    }
-    const eval::RecoveryResult r =
-        eval::recoveryFramesAgainst(row->drift_t, row->drift, ref, faults[i], eo.recovery, others);
-    const int frames = r.ok ? r.recovery_frames : -1;
-    row->vs_control.push_back(frames);
-    if (frames < 0) row->unrecovered_vs_control = true;
-    row->worst_vs_control = std::max(row->worst_vs_control, frames);
-  }
-}
 
 /// One recording (a scenario with one seed; its name carries the seed) and its rows.
 struct Recording {

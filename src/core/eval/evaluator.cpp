@@ -54,7 +54,7 @@ double pathLengthInSpan(const Trajectory& gt, double begin, double end) {
 EvaluationReport evaluate(const Trajectory& gt, const Trajectory& est,
                           const std::vector<FaultWindow>& faults,
                           const std::vector<StampedCovariance>* covariances,
-                          const EvaluationOptions& options) {
+                          const EvaluationOptions& options, const DriftSeries* control) {
   EvaluationReport rep;
   rep.gt_poses = gt.size();
   rep.est_poses = est.size();
@@ -111,12 +111,13 @@ EvaluationReport evaluate(const Trajectory& gt, const Trajectory& est,
 
   rep.frame_period = medianInterval(assoc.est);
   if (!faults.empty()) {
-    const std::vector<double> drift =
-        localDriftSeries(assoc.gt, aligned, options.drift_window_frames);
-    const std::vector<double> matched_stamps = stampsOf(assoc.est);
-    rep.drift_stamps = matched_stamps;
-    rep.drift = drift;
-    std::vector<FaultOutcome> outcomes;
+    rep.drift.stamps = stampsOf(assoc.est);
+    rep.drift.values = localDriftSeries(assoc.gt, aligned, options.drift_window_frames);
+    const std::vector<double>& stamps = rep.drift.stamps;
+    std::vector<double> reference;
+    if (control != nullptr) {
+      reference = resampleNearest(control->stamps, control->values, stamps, 0.5 * rep.frame_period);
+    }
     // Recoveries in the order of the faults' starts. The reference of a fault leaves out the
     // other faults, widened by the drift window (a frame's drift looks back over it), and an
     // earlier fault also until it recovered (every later frame when it never did).
@@ -125,9 +126,8 @@ EvaluationReport evaluate(const Trajectory& gt, const Trajectory& est,
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(),
                      [&faults](std::size_t a, std::size_t b) { return faults[a].t0 < faults[b].t0; });
-    std::vector<RecoveryResult> recoveries(faults.size());
-    std::vector<bool> done(faults.size(), false);
-    for (std::size_t i : order) {
+    auto excludedFor = [&](std::size_t i, const std::vector<RecoveryResult>& recoveries,
+                           const std::vector<bool>& done) {
       std::vector<FaultWindow> others;
       for (std::size_t j = 0; j < faults.size(); ++j) {
         if (j == i) continue;
@@ -139,15 +139,31 @@ EvaluationReport evaluate(const Trajectory& gt, const Trajectory& est,
         }
         others.push_back({faults[j].t0, end});
       }
-      recoveries[i] = recoveryFrames(matched_stamps, drift, faults[i], options.recovery, others);
+      return others;
+    };
+    std::vector<RecoveryResult> recoveries(faults.size()), against(faults.size());
+    std::vector<bool> done(faults.size(), false);
+    for (std::size_t i : order) {
+      recoveries[i] =
+          recoveryFrames(stamps, rep.drift.values, faults[i], options.recovery, excludedFor(i, recoveries, done));
+      if (control != nullptr) {
+        against[i] = recoveryFramesAgainst(stamps, rep.drift.values, reference, faults[i], options.recovery,
+                                           excludedFor(i, against, done));
+      }
       done[i] = true;
     }
+    std::vector<FaultOutcome> outcomes;
     for (std::size_t i = 0; i < faults.size(); ++i) {
       const FaultWindow& w = faults[i];
       FaultReport fr;
       fr.window = w;
       fr.recovery = recoveries[i];
       if (!fr.recovery.ok) rep.warnings.push_back(fr.recovery.error);
+      if (control != nullptr) {
+        fr.has_control = true;
+        fr.recovery_vs_control = against[i];
+        if (!against[i].ok) rep.warnings.push_back("against the control: " + against[i].error);
+      }
       TrackingOptions wopt = topt;
       wopt.t_begin = w.t0;
       wopt.t_end = w.t1 + options.fts_horizon_frames * rep.frame_period;

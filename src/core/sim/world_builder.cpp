@@ -23,6 +23,8 @@ struct BuildContext {
   std::mt19937_64 rng;
   std::vector<Vec3> path;  ///< base positions over the whole scenario
   Eigen::AlignedBox3d path_box;
+  int crowd_person_m = -1;  ///< materials of a crowd fault's people and other movers, set by the builder
+  int crowd_other_m = -1;
 
   double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
 
@@ -139,8 +141,8 @@ void buildIndoorHall(BuildContext& c) {
                Vec3(0.6, 0.6, 0.6), crate_m, false);
   addMovers(c, c.sc.world.moving_objects, -std::numeric_limits<double>::infinity(),
             std::numeric_limits<double>::infinity(), person_m, cart_m, false);
-  for (const FaultSpec& f : c.sc.faults)
-    if (f.kind == FaultKind::Crowd) addMovers(c, static_cast<int>(f.magnitude), f.start, f.end, person_m, cart_m, true);
+  c.crowd_person_m = person_m;
+  c.crowd_other_m = cart_m;
   // Lights: a strong bank near x0, weak ones elsewhere, and a bright "window" on wall y1.
   Lighting& L = c.world.lighting();
   L.ambient = 0.12;
@@ -224,8 +226,8 @@ void buildOutdoorPark(BuildContext& c) {
   }
   addMovers(c, c.sc.world.moving_objects, -std::numeric_limits<double>::infinity(),
             std::numeric_limits<double>::infinity(), person_m, bench_m, false);
-  for (const FaultSpec& f : c.sc.faults)
-    if (f.kind == FaultKind::Crowd) addMovers(c, static_cast<int>(f.magnitude), f.start, f.end, person_m, bench_m, true);
+  c.crowd_person_m = person_m;
+  c.crowd_other_m = bench_m;
   Lighting& L = c.world.lighting();
   L.ambient = 0.35;
   L.sun_intensity = 0.85;
@@ -255,13 +257,21 @@ void buildCorridor(BuildContext& c) {
   const int person_m = c.material(TextureStyle::Noise, 1.0, 0.35, 0.8, 0.4);
   addMovers(c, c.sc.world.moving_objects, -std::numeric_limits<double>::infinity(),
             std::numeric_limits<double>::infinity(), person_m, person_m, false);
-  for (const FaultSpec& f : c.sc.faults)
-    if (f.kind == FaultKind::Crowd) addMovers(c, static_cast<int>(f.magnitude), f.start, f.end, person_m, person_m, true);
+  c.crowd_person_m = person_m;
+  c.crowd_other_m = person_m;
   Lighting& L = c.world.lighting();
   L.ambient = 0.2;
   for (double x = x0 + 2.5; x < x1; x += 5.0) L.lights.push_back({Vec3(x, yc, H - 0.1), 0.9, 2.5});
   c.world.setDegenerateAxis(Vec3::UnitX());
   c.world.setDescription("corridor along world x, " + std::to_string(x1 - x0) + " m long, 3 m wide");
+}
+
+/// A crowd fault's people, drawn last from the world's random stream: the same scenario without
+/// its faults (a control run) then has the same world, lights included, and only lacks the crowd.
+void addCrowds(BuildContext& c) {
+  for (const FaultSpec& f : c.sc.faults)
+    if (f.kind == FaultKind::Crowd)
+      addMovers(c, static_cast<int>(f.magnitude), f.start, f.end, c.crowd_person_m, c.crowd_other_m, true);
 }
 
 }  // namespace
@@ -284,6 +294,7 @@ void buildWorld(const ScenarioOptions& sc, const SimTrajectory& traj, const Grou
     case WorldType::OutdoorPark: buildOutdoorPark(c); break;
     case WorldType::Corridor: buildCorridor(c); break;
   }
+  addCrowds(c);
   world.finalize();
   if (world.lighting().sun_intensity > 0.0)
     world.computeShadowMap(c.path_box.min().x() - 25.0, c.path_box.max().x() + 25.0, c.path_box.min().y() - 25.0,

@@ -154,6 +154,68 @@ TEST(EvalEvaluator, ReferenceOfAFaultLeavesOutAnEarlierFaultThatNeverRecovered) 
   EXPECT_EQ(rb.recovery_frames, -1);
 }
 
+TEST(EvalEvaluator, RecoveryAgainstAControlRun) {
+  // The drift of FaultWithDriftRecoversAfterTheDriftWindow: 9 frames against the envelope. A
+  // control run with the same drift makes every post-fault frame normal (0 frames); a perfect
+  // control run (no drift) makes it 9 frames again.
+  const Trajectory gt = circle();
+  Trajectory est = gt;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const double u = std::min(1.0, std::max(0.0, (static_cast<double>(k) - 100.0) / 20.0));
+    est[k].pose.translation() += Vec3(0.0, 0.0, 0.5 * u);
+  }
+  FaultWindow w;
+  w.t0 = 104.99;
+  w.t1 = 106.01;
+  EvaluationOptions opt;
+  opt.alignment = AlignmentMode::None;
+  const EvaluationReport own = evaluate(gt, est, {w}, nullptr, opt);
+  ASSERT_TRUE(own.ok) << own.error;
+  EXPECT_FALSE(own.faults[0].has_control);
+  ASSERT_EQ(own.drift.stamps.size(), 201u);
+  const EvaluationReport same = evaluate(gt, est, {w}, nullptr, opt, &own.drift);
+  ASSERT_TRUE(same.ok) << same.error;
+  ASSERT_TRUE(same.faults[0].has_control);
+  ASSERT_TRUE(same.faults[0].recovery_vs_control.ok) << same.faults[0].recovery_vs_control.error;
+  EXPECT_EQ(same.faults[0].recovery_vs_control.recovery_frames, 0);
+  EXPECT_EQ(same.faults[0].recovery.recovery_frames, 9);
+  const EvaluationReport perfect = evaluate(gt, gt, {w}, nullptr, opt);
+  const EvaluationReport vs_perfect = evaluate(gt, est, {w}, nullptr, opt, &perfect.drift);
+  EXPECT_EQ(vs_perfect.faults[0].recovery_vs_control.recovery_frames, 9);
+}
+
+TEST(EvalEvaluator, AgainstAControlAnEarlierFaultStaysOutUntilItRecoveredByThatCount) {
+  // ReferenceOfAFaultLeavesOutAnEarlierFaultThatNeverRecovered against a perfect control run:
+  // A never recovers by that count either, so B's statistics leave out every frame after A.
+  const Trajectory gt = circle();
+  Trajectory est = gt;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const double kk = static_cast<double>(k);
+    const double z = k <= 60 ? 0.5 * std::min(1.0, std::max(0.0, (kk - 40.0) / 20.0))
+                             : 0.5 + 0.02 * static_cast<double>(k % 3);
+    est[k].pose.translation() += Vec3(0.0, 0.0, z);
+  }
+  FaultWindow a, b;
+  a.t0 = 101.99;
+  a.t1 = 103.01;
+  b.t0 = 105.99;
+  b.t1 = 107.01;
+  EvaluationOptions opt;
+  opt.alignment = AlignmentMode::None;
+  const EvaluationReport perfect = evaluate(gt, gt, {a}, nullptr, opt);
+  ASSERT_TRUE(perfect.ok) << perfect.error;
+  const EvaluationReport r = evaluate(gt, est, {b, a}, nullptr, opt, &perfect.drift);
+  ASSERT_TRUE(r.ok) << r.error;
+  const RecoveryResult& ra = r.faults[1].recovery_vs_control;
+  const RecoveryResult& rb = r.faults[0].recovery_vs_control;
+  ASSERT_TRUE(ra.ok) << ra.error;
+  ASSERT_TRUE(rb.ok) << rb.error;
+  EXPECT_EQ(ra.recovery_frames, -1);
+  EXPECT_EQ(rb.pre_frames, 30u);
+  EXPECT_EQ(rb.excluded_frames, 80u);  // frames 40..119
+  EXPECT_EQ(rb.recovery_frames, -1);
+}
+
 TEST(EvalEvaluator, BadInputFailsWithAClearError) {
   const Trajectory gt = circle();
   EXPECT_NE(evaluate(gt, Trajectory(), {}, nullptr).error.find("estimate is empty"),

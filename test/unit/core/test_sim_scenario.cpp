@@ -204,3 +204,29 @@ TEST(SimScenario, LoopWorldDoesNotDependOnDuration) {
   for (std::size_t k = 0; k < a.world().primitives().size(); k += 7)
     EXPECT_EQ(a.world().primitives()[k].p0, b.world().primitives()[k].p0);
 }
+
+// A run of a scenario with its faults removed (bench_fusion's control) must see the same world:
+// the crowd fault's people are drawn last, so nothing else depends on them.
+TEST(SimScenario, WithoutItsFaultsTheWorldLacksOnlyTheCrowd) {
+  for (const char* name : {"indoor_hall_faults", "outdoor_park_faults"}) {
+    SCOPED_TRACE(name);
+    const ScenarioOptions with = small(name);
+    ScenarioOptions without = with;
+    without.faults.clear();
+    Simulator a(with), b(without);
+    const World &wa = a.world(), &wb = b.world();
+    ASSERT_EQ(wa.primitives().size(), wb.primitives().size());
+    for (std::size_t k = 0; k < wa.primitives().size(); ++k) EXPECT_EQ(wa.primitives()[k].p0, wb.primitives()[k].p0);
+    ASSERT_EQ(wa.lighting().lights.size(), wb.lighting().lights.size());
+    for (std::size_t k = 0; k < wa.lighting().lights.size(); ++k) {
+      EXPECT_EQ(wa.lighting().lights[k].position, wb.lighting().lights[k].position);
+      EXPECT_EQ(wa.lighting().lights[k].intensity, wb.lighting().lights[k].intensity);
+    }
+    // The same movers first, then the crowd.
+    ASSERT_GT(wa.movingObjects().size(), wb.movingObjects().size());
+    for (std::size_t k = 0; k < wb.movingObjects().size(); ++k) {
+      EXPECT_EQ(wa.movingObjects()[k].a, wb.movingObjects()[k].a);
+      EXPECT_EQ(wa.movingObjects()[k].phase, wb.movingObjects()[k].phase);
+    }
+  }
+}

@@ -9,6 +9,10 @@
  * the ground-truth clock. The recovery envelope of each fault leaves out the frames inside the
  * other faults, each widened by the drift window (drift_window_frames * frame_period), and
  * those of an earlier fault until it recovered (all later frames when it did not).
+ *
+ * Given the local drift of a control run (the same estimator on the same recording without its
+ * faults), each fault's recovery is also counted against it (recoveryFramesAgainst()), with the
+ * same frames left out, an earlier fault's until it recovered by that count.
  */
 #pragma once
 
@@ -47,10 +51,18 @@ struct EvaluationOptions {
   std::string validate() const;
 };
 
+/// A per-frame error series and its stamps, e.g. the local drift of rpe.h.
+struct DriftSeries {
+  std::vector<double> stamps;
+  std::vector<double> values;
+};
+
 /// Per-fault figures.
 struct FaultReport {
   FaultWindow window;
-  RecoveryResult recovery;          ///< on the local drift series
+  RecoveryResult recovery;          ///< on the local drift series, against the pre-fault envelope
+  bool has_control = false;         ///< a control run's drift was given
+  RecoveryResult recovery_vs_control;  ///< against the control run's drift (has_control)
   TrackingResult tracking_within;   ///< over [t0, t1 + horizon frames]
 };
 
@@ -71,10 +83,9 @@ struct EvaluationReport {
   double path_length = 0.0;           ///< ground-truth path length over the tracking span [m]
   double frame_period = 0.0;          ///< median interval of the matched estimates [s]
   std::vector<FaultReport> faults;
-  /// With faults: the per-frame error the recoveries use (local drift, rpe.h) and its stamps
-  /// (the matched estimates'), e.g. for recoveryFramesAgainst() with a control run's.
-  std::vector<double> drift_stamps;
-  std::vector<double> drift;
+  /// With faults: the per-frame error the recoveries use (local drift, rpe.h) at the matched
+  /// estimates' stamps; a control run's is what evaluate() takes as `control`.
+  DriftSeries drift;
   bool has_ici = false;
   IciResult ici;
   double ati = 0.0;                   ///< NaN when undefined
@@ -82,14 +93,17 @@ struct EvaluationReport {
 };
 
 /**
- * Evaluate `est` against `gt`. `covariances` may be null (no ICI). Fails (ok false) on
- * invalid options, empty/unsorted input, no overlap, or a failed alignment/ATE; RPE, recovery
- * and ICI problems become warnings.
+ * Evaluate `est` against `gt`. `covariances` may be null (no ICI); `control` may be null (no
+ * recovery against a control run), otherwise a control run's `drift`, matched to this run's
+ * frames by the nearest stamp within half a frame period. Fails (ok false) on invalid options,
+ * empty/unsorted input, no overlap, or a failed alignment/ATE; RPE, recovery and ICI problems
+ * become warnings.
  */
 EvaluationReport evaluate(const Trajectory& gt, const Trajectory& est,
                           const std::vector<FaultWindow>& faults,
                           const std::vector<StampedCovariance>* covariances,
-                          const EvaluationOptions& options = EvaluationOptions());
+                          const EvaluationOptions& options = EvaluationOptions(),
+                          const DriftSeries* control = nullptr);
 
 }  // namespace eval
 }  // namespace core
