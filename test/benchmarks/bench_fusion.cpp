@@ -467,6 +467,11 @@ int main(int argc, char** argv) {
           for (std::size_t i = 0; i < r.vs_control.size() && i < faults.size(); ++i) {
             std::printf(" %.0f-%.0f: %d", faults[i].t0, faults[i].t1, r.vs_control[i]);
           }
+          // What the envelope counts where nothing happened: the place's own drift.
+          std::printf("\n%-12s   the run without faults, against its own envelope [frames]:", "");
+          for (std::size_t i = 0; i < rc.recovery.size() && i < faults.size(); ++i) {
+            std::printf(" %.0f-%.0f: %d", faults[i].t0, faults[i].t1, rc.recovery[i].recovery_frames);
+          }
           std::printf("\n");
         }
         std::printf("%-12s   mean per solve: %.2f ms total = solve %.2f + marginalise %.2f + covariance %.2f; %.1f iterations, %.1f nodes\n",
