@@ -468,7 +468,7 @@ int main(int argc, char** argv) {
             std::printf(" %.0f-%.0f: %d", faults[i].t0, faults[i].t1, r.vs_control[i]);
           }
           // What the envelope counts where nothing happened: the place's own drift.
-          std::printf("\n%-12s   the run without faults, against its own envelope [frames]:", "");
+          std::printf("\n%-12s   the run without faults: ATE %.3f m; against its own envelope [frames]:", "", rc.ate);
           for (std::size_t i = 0; i < rc.recovery.size() && i < faults.size(); ++i) {
             std::printf(" %.0f-%.0f: %d", faults[i].t0, faults[i].t1, rc.recovery[i].recovery_frames);
           }

@@ -58,6 +58,29 @@ Pose3 someTransform() {
   return T;
 }
 
+/// The estimate slides 0.5 m up over frames 100..120 (linearly) and keeps that offset.
+Trajectory slideUp(const Trajectory& gt) {
+  Trajectory est = gt;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const double u = std::min(1.0, std::max(0.0, (static_cast<double>(k) - 100.0) / 20.0));
+    est[k].pose.translation() += Vec3(0.0, 0.0, 0.5 * u);
+  }
+  return est;
+}
+
+/// The estimate slides 0.5 m up over frames 40..60, then jitters by 0, 2, 4 cm (period 3
+/// frames) for good.
+Trajectory slideThenJitter(const Trajectory& gt) {
+  Trajectory est = gt;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const double kk = static_cast<double>(k);
+    const double z = k <= 60 ? 0.5 * std::min(1.0, std::max(0.0, (kk - 40.0) / 20.0))
+                             : 0.5 + 0.02 * static_cast<double>(k % 3);
+    est[k].pose.translation() += Vec3(0.0, 0.0, z);
+  }
+  return est;
+}
+
 }  // namespace
 
 TEST(EvalEvaluator, PerfectEstimateScoresOne) {
@@ -82,14 +105,8 @@ TEST(EvalEvaluator, FaultWithDriftRecoversAfterTheDriftWindow) {
   // so recovery = 130 - 121 = 9 frames; tracking within [t0, t1 + 40 * 0.05 s] is 1 and
   // FTS = 1 * (1 - 9/40).
   const Trajectory gt = circle();
-  Trajectory est = gt;
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    const double u = std::min(1.0, std::max(0.0, (static_cast<double>(k) - 100.0) / 20.0));
-    est[k].pose.translation() += Vec3(0.0, 0.0, 0.5 * u);
-  }
-  FaultWindow w;
-  w.t0 = 104.99;
-  w.t1 = 106.01;
+  const Trajectory est = slideUp(gt);
+  const FaultWindow w{104.99, 106.01};
   EvaluationOptions opt;
   opt.alignment = AlignmentMode::None;
   const EvaluationReport r = evaluate(gt, est, {w}, nullptr, opt);
@@ -124,18 +141,8 @@ TEST(EvalEvaluator, ReferenceOfAFaultLeavesOutAnEarlierFaultThatNeverRecovered) 
   // its reference is the frames before A (10..39, drift 0; the first 10 have none), not the
   // jitter after A, so its envelope is the 1 mm margin and B does not recover either.
   const Trajectory gt = circle();
-  Trajectory est = gt;
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    const double kk = static_cast<double>(k);
-    const double z = k <= 60 ? 0.5 * std::min(1.0, std::max(0.0, (kk - 40.0) / 20.0))
-                             : 0.5 + 0.02 * static_cast<double>(k % 3);
-    est[k].pose.translation() += Vec3(0.0, 0.0, z);
-  }
-  FaultWindow a, b;
-  a.t0 = 101.99;
-  a.t1 = 103.01;
-  b.t0 = 105.99;
-  b.t1 = 107.01;
+  const Trajectory est = slideThenJitter(gt);
+  const FaultWindow a{101.99, 103.01}, b{105.99, 107.01};
   EvaluationOptions opt;
   opt.alignment = AlignmentMode::None;
   const EvaluationReport r = evaluate(gt, est, {b, a}, nullptr, opt);  // any order
@@ -159,14 +166,8 @@ TEST(EvalEvaluator, RecoveryAgainstAControlRun) {
   // control run with the same drift makes every post-fault frame normal (0 frames); a perfect
   // control run (no drift) makes it 9 frames again.
   const Trajectory gt = circle();
-  Trajectory est = gt;
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    const double u = std::min(1.0, std::max(0.0, (static_cast<double>(k) - 100.0) / 20.0));
-    est[k].pose.translation() += Vec3(0.0, 0.0, 0.5 * u);
-  }
-  FaultWindow w;
-  w.t0 = 104.99;
-  w.t1 = 106.01;
+  const Trajectory est = slideUp(gt);
+  const FaultWindow w{104.99, 106.01};
   EvaluationOptions opt;
   opt.alignment = AlignmentMode::None;
   const EvaluationReport own = evaluate(gt, est, {w}, nullptr, opt);
@@ -188,18 +189,8 @@ TEST(EvalEvaluator, AgainstAControlAnEarlierFaultStaysOutUntilItRecoveredByThatC
   // ReferenceOfAFaultLeavesOutAnEarlierFaultThatNeverRecovered against a perfect control run:
   // A never recovers by that count either, so B's statistics leave out every frame after A.
   const Trajectory gt = circle();
-  Trajectory est = gt;
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    const double kk = static_cast<double>(k);
-    const double z = k <= 60 ? 0.5 * std::min(1.0, std::max(0.0, (kk - 40.0) / 20.0))
-                             : 0.5 + 0.02 * static_cast<double>(k % 3);
-    est[k].pose.translation() += Vec3(0.0, 0.0, z);
-  }
-  FaultWindow a, b;
-  a.t0 = 101.99;
-  a.t1 = 103.01;
-  b.t0 = 105.99;
-  b.t1 = 107.01;
+  const Trajectory est = slideThenJitter(gt);
+  const FaultWindow a{101.99, 103.01}, b{105.99, 107.01};
   EvaluationOptions opt;
   opt.alignment = AlignmentMode::None;
   const EvaluationReport perfect = evaluate(gt, gt, {a}, nullptr, opt);
