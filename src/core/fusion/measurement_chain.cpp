@@ -2,6 +2,8 @@
 
 #include "dynamic_fusion_slam/core/fusion/innovation_gate.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -20,6 +22,7 @@ std::string ChainOptions::validate() const {
   nonneg("lidar_drift_rotation", lidar_drift_rotation);
   nonneg("visual_drift_translation", visual_drift_translation);
   nonneg("visual_drift_rotation", visual_drift_rotation);
+  nonneg("slip_restart_ratio", slip_restart_ratio);
   if (!(max_step > 0.0)) why << "max_step must be > 0; ";
   if (!(max_degeneracy >= 0.0 && max_degeneracy <= 1.0)) why << "max_degeneracy must be in [0, 1]; ";
   if (!(consistency_gate > 0.0)) why << "consistency_gate must be > 0; ";
@@ -48,6 +51,17 @@ void MeasurementChains::restart(Chain* c, double t) const {
   c->trusted = true;
 }
 
+bool MeasurementChains::slipExceedsStep(const Chain& c, const SensorMeasurement& m) const {
+  if (!(options_.slip_restart_ratio > 0.0) || !c.slip.allFinite() || c.slip.isZero(0.0)) return false;
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(c.slip);
+  const double slip_var = es.eigenvalues()(2);
+  // The slip's direction in the frame the step starts from (the chain's end).
+  const Vec3 u = c.pose.linear().transpose() * es.eigenvectors().col(2);
+  const double step_var = u.dot(m.covariance.topLeftCorner<3, 3>() * u);
+  const double k = options_.slip_restart_ratio;
+  return std::isfinite(step_var) && slip_var > k * k * std::max(step_var, 0.0);
+}
+
 SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
                                             const std::function<bool(double)>& pose_known) {
   auto it = chains_.find(m.sensor_id);
@@ -72,7 +86,8 @@ SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
   const bool degenerate =
       flagged && options_.chain_degenerate && steady && run.steps >= options_.degenerate_min_run;
   const bool trusted = short_step && (!flagged || degenerate);
-  const bool continues = follows && trusted;
+  const bool slipped = follows && !flagged && slipExceedsStep(it->second, m);
+  const bool continues = follows && trusted && !slipped;
   Chain& c = chains_[m.sensor_id];
   if (!continues) restart(&c, m.t_start);
   c.pose = c.pose * m.pose;

@@ -169,11 +169,14 @@ TEST(MeasurementChain, DegenerateStepsAccumulateTheirVarianceAlongTheDirectionOn
   EXPECT_NEAR(z.covariance(0, 0), 2.0 * var, 1e-9);
   EXPECT_NEAR(z.covariance(2, 2), 2.0 * var, 1e-9);
   EXPECT_NEAR(z.covariance(0, 1), 0.0, 1e-9);
-  // A well-constrained step after them keeps the slip the chain has gathered.
+  // A well-constrained step after them, 50 times more precise along the axis than the slip,
+  // restarts the chain (SlipRestartsAtAPreciseStep), which forgets the slip.
   const SensorMeasurement good = step(0.8, 0.9, 0.1);
   z = c.extend(good, kKnown);
-  EXPECT_NEAR(z.covariance(1, 1), 2.0 * var + 5.0 * var_axis, 1e-9);
-  // A restart forgets it.
+  EXPECT_NEAR(z.t_start, 0.8, 1e-12);
+  EXPECT_EQ(c.links("lidar"), 1);
+  EXPECT_NEAR(z.covariance(1, 1), var, 1e-12);
+  // So does a reset.
   c.reset("lidar");
   z = c.extend(good, kKnown);
   c.close("lidar", 0.9, false);
@@ -187,6 +190,42 @@ TEST(MeasurementChain, DegenerateStepsAccumulateTheirVarianceAlongTheDirectionOn
   EXPECT_NEAR(c.extend(turned, kKnown).t_start, 0.5, 1e-12);
   c.close("lidar", 0.6, false);
   EXPECT_NEAR(c.anchor("lidar"), 0.6, 1e-12);
+}
+
+TEST(MeasurementChain, SlipRestartsAtAPreciseStep) {
+  // Five flagged steps along body y (variance 1e-3 each); the first is fused alone, the chain
+  // starts at 0.1 s with four slips: variance 4e-3. An unflagged step restarts the chain when
+  // the slip's standard deviation exceeds 3 times its own along y: with variance 1e-3 there
+  // (ratio 2) it continues, with 1e-4 (ratio 6.3) it does not. A flagged step never restarts
+  // it for the slip, and ratio 0 never does.
+  const auto run = [](double ratio, double step_var_y, bool flag_last) {
+    ChainOptions o;
+    o.degenerate_min_run = 1;
+    o.slip_restart_ratio = ratio;
+    MeasurementChains c(o);
+    for (int k = 0; k < 5; ++k) {
+      SensorMeasurement m = step(0.1 * k, 0.1 * (k + 1), 0.1);
+      m.quality.degeneracy = 0.9;
+      m.quality.degenerate_direction = Vec3::UnitY();
+      m.covariance(1, 1) = 1e-3;
+      c.extend(m, kKnown);
+      c.close("lidar", m.t_end, false);
+    }
+    SensorMeasurement last = step(0.5, 0.6, 0.1);
+    last.covariance(1, 1) = step_var_y;
+    if (flag_last) {
+      last.quality.degeneracy = 0.9;
+      last.quality.degenerate_direction = Vec3::UnitY();
+    }
+    return c.extend(last, kKnown).t_start;
+  };
+  EXPECT_NEAR(run(3.0, 1e-3, false), 0.1, 1e-12);
+  EXPECT_NEAR(run(3.0, 1e-4, false), 0.5, 1e-12);
+  EXPECT_NEAR(run(3.0, 1e-4, true), 0.1, 1e-12);
+  EXPECT_NEAR(run(0.0, 1e-4, false), 0.1, 1e-12);
+  ChainOptions bad;
+  bad.slip_restart_ratio = -1.0;
+  EXPECT_NE(bad.validate().find("slip_restart_ratio"), std::string::npos);
 }
 
 TEST(MeasurementChain, ARestartRepeatsTheStepWithoutCountingItTwice) {

@@ -22,6 +22,12 @@
  *    the lateral position): the step's variance along the direction is accumulated over the
  *    chain's links (in the anchor frame) and added to the chained covariance, so the chain
  *    keeps its drift-free lateral and heading information and none along the axis.
+ *  - a chain that slipped (above) knows little along the slip's direction, while the steps
+ *    after the degeneracy are precise there again (outdoors, after a run of flagged steps the
+ *    LiDAR chain carried 1.4 m of slip for 15 s, and with the camera gone the estimate
+ *    drifted 0.4 m in 3 s against registrations good to 1 cm). So the first unflagged step
+ *    restarts the chain when the slip's largest standard deviation exceeds
+ *    `slip_restart_ratio` times the step's own along that direction.
  *  - the estimator drops a chain whose own innovation (chained pose against the current
  *    estimate) is more than `consistency_gate` standard deviations off: the front-end's frame
  *    moved (after a LiDAR dropout the first registrations against the old map slipped 0.2 m
@@ -64,6 +70,9 @@ struct ChainOptions {
   /// well-constrained one, e.g. the first registration after a dropout, never is).
   int degenerate_min_run = 2;
   double degenerate_direction_tolerance = 0.5;  ///< [rad] between consecutive flagged steps
+  /// An unflagged step restarts a chain whose slip's largest standard deviation is more than
+  /// this many times the step's own along that direction (0: never).
+  double slip_restart_ratio = 3.0;
   double stamp_tolerance = 2e-3;          ///< a step continues when it starts this close [s]
   double lidar_drift_translation = 0.003; ///< LiDAR chain drift [m per m travelled]
   double lidar_drift_rotation = 2e-4;     ///< [rad per m travelled]
@@ -125,6 +134,9 @@ class MeasurementChains {
     bool trusted = true;  ///< the last step may be part of a chain
   };
   void restart(Chain* c, double t) const;
+  /// Whether @p c's slip is more than slip_restart_ratio times @p m's own standard deviation
+  /// along the slip's main direction.
+  bool slipExceedsStep(const Chain& c, const SensorMeasurement& m) const;
 
   /// Consecutive flagged steps of a sensor along a steady direction (kept over restarts).
   struct DegenerateRun {
