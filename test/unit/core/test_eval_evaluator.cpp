@@ -58,6 +58,13 @@ Pose3 someTransform() {
   return T;
 }
 
+/// The synthetic tests' estimates are in the ground truth's frame: no alignment.
+EvaluationOptions unaligned() {
+  EvaluationOptions o;
+  o.alignment = AlignmentMode::None;
+  return o;
+}
+
 /// The estimate slides 0.5 m up over frames 100..120 (linearly) and keeps that offset.
 Trajectory slideUp(const Trajectory& gt) {
   Trajectory est = gt;
@@ -107,8 +114,7 @@ TEST(EvalEvaluator, FaultWithDriftRecoversAfterTheDriftWindow) {
   const Trajectory gt = circle();
   const Trajectory est = slideUp(gt);
   const FaultWindow w{104.99, 106.01};
-  EvaluationOptions opt;
-  opt.alignment = AlignmentMode::None;
+  const EvaluationOptions opt = unaligned();
   const EvaluationReport r = evaluate(gt, est, {w}, nullptr, opt);
   ASSERT_TRUE(r.ok) << r.error;
   ASSERT_EQ(r.faults.size(), 1u);
@@ -143,8 +149,7 @@ TEST(EvalEvaluator, ReferenceOfAFaultLeavesOutAnEarlierFaultThatNeverRecovered) 
   const Trajectory gt = circle();
   const Trajectory est = slideThenJitter(gt);
   const FaultWindow a{101.99, 103.01}, b{105.99, 107.01};
-  EvaluationOptions opt;
-  opt.alignment = AlignmentMode::None;
+  const EvaluationOptions opt = unaligned();
   const EvaluationReport r = evaluate(gt, est, {b, a}, nullptr, opt);  // any order
   ASSERT_TRUE(r.ok) << r.error;
   ASSERT_EQ(r.faults.size(), 2u);
@@ -168,8 +173,7 @@ TEST(EvalEvaluator, RecoveryAgainstAControlRun) {
   const Trajectory gt = circle();
   const Trajectory est = slideUp(gt);
   const FaultWindow w{104.99, 106.01};
-  EvaluationOptions opt;
-  opt.alignment = AlignmentMode::None;
+  const EvaluationOptions opt = unaligned();
   const EvaluationReport own = evaluate(gt, est, {w}, nullptr, opt);
   ASSERT_TRUE(own.ok) << own.error;
   EXPECT_FALSE(own.faults[0].has_control);
@@ -191,8 +195,7 @@ TEST(EvalEvaluator, AgainstAControlAnEarlierFaultStaysOutUntilItRecoveredByThatC
   const Trajectory gt = circle();
   const Trajectory est = slideThenJitter(gt);
   const FaultWindow a{101.99, 103.01}, b{105.99, 107.01};
-  EvaluationOptions opt;
-  opt.alignment = AlignmentMode::None;
+  const EvaluationOptions opt = unaligned();
   const EvaluationReport perfect = evaluate(gt, gt, {a}, nullptr, opt);
   ASSERT_TRUE(perfect.ok) << perfect.error;
   const EvaluationReport r = evaluate(gt, est, {b, a}, nullptr, opt, &perfect.drift);
