@@ -186,6 +186,7 @@ dynamic_fusion_slam::SensorWeights toWeightsMsg(const core::FusionStatus& status
     w.score_entropy = s.score_entropy;
     w.score_failure = s.score_failure;
     w.mutual_information = s.mutual_information;
+    w.mutual_information_floor = s.mutual_information_floor;
     w.complexity_beta = s.complexity_beta;
     w.gated = s.gated;
     msg.sensors.push_back(w);

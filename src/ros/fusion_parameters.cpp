@@ -61,6 +61,7 @@ core::AdaptiveFusionOptions adaptiveFromConfig(const dynamic_fusion_slam::Fusion
   o.score_mahalanobis_gain = c.score_mahalanobis_gain;
   o.score_entropy_gain = c.score_entropy_gain;
   o.score_failure_gain = c.score_failure_gain;
+  o.score_change_z = c.score_change_z;
   o.min_weight = c.min_weight;
   o.enable_innovation_gate = c.enable_innovation_gate;
   o.gamma = c.gamma;
@@ -77,6 +78,7 @@ core::AdaptiveFusionOptions adaptiveFromConfig(const dynamic_fusion_slam::Fusion
   o.tau = c.tau;
   o.mi_window = c.mi_window;
   o.mi_penalty = c.mi_penalty;
+  o.mi_significance_z = c.mi_significance_z;
   o.enable_complexity = c.enable_complexity;
   o.kappa = c.kappa;
   o.c0 = c.c0;

@@ -74,8 +74,10 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"alpha", &a.alpha}, {"temporal_prior", &a.temporal_prior},
       {"score_mahalanobis_gain", &a.score_mahalanobis_gain},
       {"score_entropy_gain", &a.score_entropy_gain}, {"score_failure_gain", &a.score_failure_gain},
+      {"score_change_z", &a.score_change_z},
       {"gamma", &a.gamma}, {"lambda_robust", &a.lambda_robust}, {"tau", &a.tau},
-      {"mi_penalty", &a.mi_penalty}, {"kappa", &a.kappa}, {"c0", &a.c0},
+      {"mi_penalty", &a.mi_penalty}, {"mi_significance_z", &a.mi_significance_z},
+      {"kappa", &a.kappa}, {"c0", &a.c0},
       {"max_inflation", &a.max_inflation}, {"degraded_inflation", &a.degraded_inflation},
       {"solver_time_budget", &a.solver_time_budget}, {"degenerate_sigma", &o->degenerate_sigma}};
   const std::map<std::string, int*> ints = {{"window_size", &a.window_size},

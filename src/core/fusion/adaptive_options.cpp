@@ -19,6 +19,7 @@ void forEachRange(O& o, FD fd, FI fi) {
   fd("score_mahalanobis_gain", o.score_mahalanobis_gain, 0.0, 10.0);
   fd("score_entropy_gain", o.score_entropy_gain, 0.0, 10.0);
   fd("score_failure_gain", o.score_failure_gain, 0.0, 50.0);
+  fd("score_change_z", o.score_change_z, 0.0, 10.0);
   fd("min_weight", o.min_weight, 0.0, 1.0);
   fd("gamma", o.gamma, 0.5, 20.0);
   fd("gamma_min", o.gamma_min, 0.5, 20.0);
@@ -30,6 +31,7 @@ void forEachRange(O& o, FD fd, FI fi) {
   fd("tau", o.tau, 0.0, 5.0);
   fi("mi_window", o.mi_window, 5, 500);
   fd("mi_penalty", o.mi_penalty, 0.0, 20.0);
+  fd("mi_significance_z", o.mi_significance_z, 0.0, 10.0);
   fd("kappa", o.kappa, 0.0, 50.0);
   fd("c0", o.c0, 0.0, 1.0);
   fi("complexity_window", o.complexity_window, 1, 500);

@@ -17,6 +17,22 @@ double meanOf(const std::deque<double>& d) {
   return std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
 }
 
+double sdOf(const std::deque<double>& d) {
+  if (d.size() < 2) return 0.0;
+  const double m = meanOf(d);
+  double acc = 0.0;
+  for (double v : d) acc += (v - m) * (v - m);
+  return std::sqrt(acc / static_cast<double>(d.size() - 1));
+}
+
+FigureReference referenceOf(const std::deque<double>& d) {
+  FigureReference r;
+  if (d.empty()) return r;
+  r.mean = meanOf(d);
+  r.sd = sdOf(d);
+  return r;
+}
+
 void pushBounded(std::deque<double>* d, double v, int k) {
   d->push_back(v);
   while (static_cast<int>(d->size()) > std::max(k, 1)) d->pop_front();
@@ -33,6 +49,7 @@ ReliabilityOptions ReliabilityOptions::from(const AdaptiveFusionOptions& o) {
   r.mahalanobis_gain = o.score_mahalanobis_gain;
   r.entropy_gain = o.score_entropy_gain;
   r.failure_gain = o.score_failure_gain;
+  r.change_z = o.score_change_z;
   r.min_weight = o.min_weight;
   return r;
 }
@@ -48,6 +65,7 @@ std::string ReliabilityOptions::validate() const {
   bad("mahalanobis_gain", mahalanobis_gain, 0.0, 10.0);
   bad("entropy_gain", entropy_gain, 0.0, 10.0);
   bad("failure_gain", failure_gain, 0.0, 50.0);
+  bad("change_z", change_z, 0.0, 10.0);
   bad("min_weight", min_weight, 0.0, 1.0);
   if (!(glare_saturated_share > 0.0 && glare_saturated_share <= 1.0)) {
     why << "glare_saturated_share=" << glare_saturated_share << " not in (0, 1]; ";
@@ -69,17 +87,28 @@ double glareCue(double saturated_share, double glare_saturated_share) {
   return std::min(1.0, std::max(0.0, (saturated_share - glare_saturated_share) / glare_saturated_share));
 }
 
-double qualityChangePart(const QualityFigures& q, double entropy_ref, double inlier_ref,
+double dropBeyondNoise(double value, const FigureReference& ref, double change_z) {
+  if (!std::isfinite(value) || value < 0.0 || !ref.available()) return 0.0;
+  const double z = std::isfinite(change_z) ? std::max(change_z, 0.0) : 0.0;
+  const double sd = std::isfinite(ref.sd) ? std::max(ref.sd, 0.0) : 0.0;
+  return std::max(0.0, ref.mean - value - z * sd);
+}
+
+double qualityChangePart(const QualityFigures& q, const QualityReferences& ref, double change_z,
                          double glare_saturated_share) {
   double part = 0.0;
-  if (std::isfinite(q.entropy) && q.entropy >= 0.0 && std::isfinite(entropy_ref) && entropy_ref > 0.0) {
-    part += std::min(1.0, std::max(0.0, (entropy_ref - q.entropy) / entropy_ref));
+  if (ref.entropy.available() && ref.entropy.mean > 0.0) {
+    part += std::min(1.0, dropBeyondNoise(q.entropy, ref.entropy, change_z) / ref.entropy.mean);
   }
-  if (std::isfinite(q.inlier_ratio) && q.inlier_ratio >= 0.0 && std::isfinite(inlier_ref) &&
-      inlier_ref >= 0.0) {
-    part += std::min(1.0, std::max(0.0, inlier_ref - q.inlier_ratio));
+  part += std::min(1.0, dropBeyondNoise(q.inlier_ratio, ref.inlier, change_z));
+  // A rise of the degeneracy is a drop of (1 - degeneracy).
+  if (std::isfinite(q.degeneracy) && q.degeneracy >= 0.0 && ref.degeneracy.available()) {
+    const double d = std::min(q.degeneracy, 1.0);
+    FigureReference well;
+    well.mean = 1.0 - std::min(ref.degeneracy.mean, 1.0);
+    well.sd = ref.degeneracy.sd;
+    part += std::min(1.0, dropBeyondNoise(1.0 - d, well, change_z));
   }
-  if (std::isfinite(q.degeneracy)) part += std::min(1.0, std::max(0.0, q.degeneracy));
   if (q.frozen) part += 1.0;
   part += glareCue(q.saturated_share, glare_saturated_share);
   return part;
@@ -121,10 +150,13 @@ ScoreParts ReliabilityWeights::update(const std::string& sensor_id, const Reliab
   const int k = std::max(options_.window_k, 1);
   ScoreParts p;
   p.mahalanobis = mahalanobisPart(in.mahalanobis_sq, in.dof);
-  const double entropy_ref = meanOf(h.entropy);
-  const double inlier_ref = meanOf(h.inlier);
-  p.quality = in.invalid ? 0.0 : qualityChangePart(in.quality, entropy_ref, inlier_ref,
-                                                          options_.glare_saturated_share);
+  QualityReferences ref;
+  ref.entropy = referenceOf(h.entropy);
+  ref.inlier = referenceOf(h.inlier);
+  ref.degeneracy = referenceOf(h.degeneracy);
+  p.quality = in.invalid ? 0.0
+                         : qualityChangePart(in.quality, ref, options_.change_z,
+                                             options_.glare_saturated_share);
   p.failure = (in.invalid || in.gated || in.timeout || in.quality.dropout_count > 0) ? 1.0 : 0.0;
   p.extra = std::max(0.0, finiteOr(in.extra_penalty, 0.0));
   p.raw = finiteOr(options_.mahalanobis_gain, 0.0) * p.mahalanobis +
@@ -144,6 +176,9 @@ ScoreParts ReliabilityWeights::update(const std::string& sensor_id, const Reliab
     }
     if (std::isfinite(in.quality.inlier_ratio) && in.quality.inlier_ratio >= 0.0) {
       pushBounded(&h.inlier, in.quality.inlier_ratio, k);
+    }
+    if (std::isfinite(in.quality.degeneracy) && in.quality.degeneracy >= 0.0) {
+      pushBounded(&h.degeneracy, std::min(in.quality.degeneracy, 1.0), k);
     }
   }
   h.last = p;

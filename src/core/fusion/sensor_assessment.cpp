@@ -135,7 +135,7 @@ AssessmentResult SensorAssessment::assess(const AssessmentInput& in, FusionMode 
   return out;
 }
 
-void SensorAssessment::endStep(const std::map<std::string, Eigen::VectorXd>& innovations) {
+void SensorAssessment::endStep(const std::map<std::string, InnovationSample>& innovations) {
   if (!innovations.empty()) mutual_.addStep(innovations);
 }
 
@@ -183,7 +183,9 @@ void SensorAssessment::fillStatus(SensorStatus* st) const {
   st->score_mahalanobis = parts.mahalanobis;
   st->score_entropy = parts.quality;
   st->score_failure = parts.failure;
-  st->mutual_information = mutual_.sensor(st->sensor_id).information;
+  const SensorInformation info = mutual_.sensor(st->sensor_id);
+  st->mutual_information = info.information;
+  st->mutual_information_floor = std::isfinite(info.lower) ? info.lower : -1.0;
   st->complexity_beta = s.complexity.evaluate().beta;
   st->gated = s.last_gated;
   const HealthReport& h = s.health.report();

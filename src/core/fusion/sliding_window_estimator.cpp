@@ -107,7 +107,7 @@ struct SlidingWindowEstimator::Impl {
   std::map<std::string, OdometryBuffer> odometry;
   std::map<std::string, double> odometry_done;  ///< node time up to which odometry is fused
   std::deque<std::pair<SensorMeasurement, double>> pending;  ///< with the input time it arrived
-  std::map<double, std::map<std::string, Eigen::VectorXd>> step_innovations;
+  std::map<double, std::map<std::string, InnovationSample>> step_innovations;
   std::map<std::string, SensorObservability> observability;
   std::vector<SolveRecord> records;
   NavState output;
@@ -216,10 +216,10 @@ struct SlidingWindowEstimator::Impl {
     if (!b) return false;
     const NavState sb = unpackNode(b->x.data(), b->t);
     const Vec6 nu = relativePoseError(m.pose, Ta, sb.pose);
-    const Mat6 Sigma = (m.absolute ? Mat6(b->has_cov ? b->cov.topLeftCorner<6, 6>()
-                                                     : Mat6(Mat6::Identity() * 1e-2))
-                                   : predictionCovariance(ta, tb, sb)) +
-                       m.covariance;
+    const Mat6 P = m.absolute ? Mat6(b->has_cov ? b->cov.topLeftCorner<6, 6>()
+                                                : Mat6(Mat6::Identity() * 1e-2))
+                              : predictionCovariance(ta, tb, sb);
+    const Mat6 Sigma = P + m.covariance;
     AssessmentInput in;
     in.sensor_id = m.sensor_id;
     in.kind = m.kind;
@@ -229,7 +229,9 @@ struct SlidingWindowEstimator::Impl {
     in.covariance = Sigma;
     in.quality = m.quality;
     const AssessmentResult r = assessment.assess(in, mode);
-    step_innovations[b->t][m.sensor_id] = nu;
+    InnovationSample& sample = step_innovations[b->t][m.sensor_id];
+    sample.innovation = nu;
+    sample.prediction_share = predictionShare(P, Sigma);
     SensorObservability& o = observability[m.sensor_id];
     o.degeneracy = m.quality.degeneracy;
     o.degenerate_direction = m.quality.degenerate_direction;

@@ -92,7 +92,7 @@ TEST(FusionMutualInformation, NeedsEnoughPairsAndHandlesBadInput) {
   EXPECT_EQ(mi.pairedSamples("a", "b"), 5);
   EXPECT_GT(mi.pairInformation("a", "b"), 1.0);  // perfectly (anti)correlated components
   EXPECT_DOUBLE_EQ(mi.sensor("only").penalty, 0.0);
-  mi.addStep({});
+  mi.addStep(std::map<std::string, Eigen::VectorXd>());
   mi.reset();
   EXPECT_TRUE(mi.evaluate().empty());
 }
@@ -108,4 +108,93 @@ TEST(FusionMutualInformation, DisabledGivesNoPenalty) {
     mi.addStep({{"a", Eigen::VectorXd::Constant(1, n(rng))}, {"b", Eigen::VectorXd::Constant(1, n(rng))}});
   }
   EXPECT_DOUBLE_EQ(mi.sensor("a").penalty, 0.0);
+}
+
+namespace {
+InnovationSample sample(double nu, double share) {
+  InnovationSample s;
+  s.innovation = Eigen::VectorXd::Constant(1, nu);
+  s.prediction_share = Eigen::VectorXd::Constant(1, share);
+  return s;
+}
+}  // namespace
+
+TEST(FusionMutualInformation, PredictionShareIsTheDiagonalRatio) {
+  Eigen::Matrix2d P, R;
+  P << 1.0, 0.3, 0.3, 4.0;
+  R << 3.0, 0.0, 0.0, 4.0;
+  const Eigen::VectorXd f = predictionShare(P, P + R);
+  ASSERT_EQ(f.size(), 2);
+  EXPECT_DOUBLE_EQ(f[0], 0.25);
+  EXPECT_DOUBLE_EQ(f[1], 0.5);
+  EXPECT_EQ(predictionShare(P, Eigen::Matrix3d::Identity()).size(), 0);  // sizes differ
+  EXPECT_EQ(predictionShare(P, Eigen::Matrix2d::Zero()).size(), 0);      // no variance
+  Eigen::Matrix2d Pneg = P;
+  Pneg(0, 0) = -1.0;  // numerically negative: clamped
+  EXPECT_DOUBLE_EQ(predictionShare(Pneg, P + R)[0], 0.0);
+}
+
+TEST(FusionMutualInformation, ExpectedInformationFromTheShares) {
+  // a = x + 0.5 n1, b = x + n2 with var(x) = 1: shares 0.8 and 0.5, rho^2 = 0.4, the same
+  // analytic value as the observed information of the healthy pair.
+  MutualInformationOptions o;
+  o.window = 2000;
+  MutualInformation mi(o);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const double x = n(rng);
+    mi.addStep(std::map<std::string, InnovationSample>{{"a", sample(x + 0.5 * n(rng), 0.8)},
+                                                       {"b", sample(x + n(rng), 0.5)}});
+  }
+  EXPECT_NEAR(mi.expectedPairInformation("a", "b"), -0.5 * std::log(0.6), 1e-9);
+  EXPECT_NEAR(mi.sensor("a").expected, -0.5 * std::log(0.6), 1e-9);
+  EXPECT_NEAR(mi.pairInformation("a", "b"), mi.expectedPairInformation("a", "b"), 0.04);
+  EXPECT_DOUBLE_EQ(mi.sensor("a").penalty, 0.0);
+  // Innovations without shares (the old overload) make the expectation unknown.
+  MutualInformation plain(o);
+  for (int k = 0; k < 10; ++k) {
+    plain.addStep({{"a", Eigen::VectorXd::Constant(1, n(rng))}, {"b", Eigen::VectorXd::Constant(1, n(rng))}});
+  }
+  EXPECT_TRUE(std::isnan(plain.expectedPairInformation("a", "b")));
+  EXPECT_TRUE(std::isnan(plain.sensor("a").expected));
+}
+
+TEST(FusionMutualInformation, ANoiseDominatedHealthySensorIsNotPenalised) {
+  // Three sensors over a common prediction error x (var 1). "lidar" and "wheels" are precise
+  // (noise sd 0.3: share 0.92); "camera" is healthy but its stated noise (sd 5) dominates
+  // (share 0.04): its innovations carry ~0.02 nats, below tau, as health predicts.
+  // "stuck" states the lidar's covariance but outputs its own noise: it is penalised.
+  MutualInformation mi;  // tau 0.05, window 30, significance_z 2
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double precise = 1.0 / (1.0 + 0.09), vague = 1.0 / (1.0 + 25.0);
+  int evaluations = 0, camera_penalised = 0, stuck_penalised = 0, camera_below_tau = 0;
+  for (int k = 0; k < 300; ++k) {
+    const double x = n(rng);
+    mi.addStep(std::map<std::string, InnovationSample>{
+        {"lidar", sample(x + 0.3 * n(rng), precise)},
+        {"wheels", sample(x + 0.3 * n(rng), precise)},
+        {"camera", sample(x + 5.0 * n(rng), vague)},
+        {"stuck", sample(n(rng), precise)}});
+    if (k < 30) continue;
+    ++evaluations;
+    const SensorInformation cam = mi.sensor("camera");
+    EXPECT_DOUBLE_EQ(cam.lower, 0.0);  // nothing a 30-step estimate could show
+    camera_below_tau += cam.information < mi.options().tau ? 1 : 0;
+    camera_penalised += cam.penalty > 0.0 ? 1 : 0;
+    stuck_penalised += mi.sensor("stuck").penalty > 0.0 ? 1 : 0;
+    EXPECT_DOUBLE_EQ(mi.sensor("lidar").penalty, 0.0);
+  }
+  EXPECT_GT(camera_below_tau, evaluations / 2);  // the old rule would penalise it
+  EXPECT_LT(camera_penalised, evaluations / 20);
+  EXPECT_GT(stuck_penalised, evaluations * 8 / 10);
+  // The lower bound by hand for the stuck sensor against lidar (30 pairs): rho = 0.917,
+  // atanh 1.57 - 2 / sqrt(27) = 1.19 -> rho 0.83, L = -0.5 ln(1 - 0.83^2) = 0.58.
+  const double rho = std::sqrt(precise * precise);
+  const double lo = std::tanh(std::atanh(rho) - 2.0 / std::sqrt(27.0));
+  EXPECT_NEAR(mi.lowerPairInformation("stuck", "lidar"), -0.5 * std::log(1.0 - lo * lo), 1e-9);
+  MutualInformationOptions o;
+  o.significance_z = -1.0;
+  EXPECT_NE(o.validate(), "");
 }

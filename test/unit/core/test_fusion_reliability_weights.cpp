@@ -31,23 +31,85 @@ TEST(FusionReliabilityWeights, MahalanobisPartNormalisedByDof) {
   EXPECT_DOUBLE_EQ(mahalanobisPart(10.0, 0), 0.0);
 }
 
+namespace {
+FigureReference reference(double mean, double sd = 0.0) {
+  FigureReference r;
+  r.mean = mean;
+  r.sd = sd;
+  return r;
+}
+QualityReferences references(double entropy, double inlier, double degeneracy) {
+  QualityReferences r;
+  r.entropy = reference(entropy);
+  r.inlier = reference(inlier);
+  r.degeneracy = reference(degeneracy);
+  return r;
+}
+}  // namespace
+
 TEST(FusionReliabilityWeights, QualityChangePart) {
+  const QualityReferences ref = references(7.0, 0.9, 0.1);
+  const QualityReferences none;  // no references yet
   QualityFigures q;
-  EXPECT_DOUBLE_EQ(qualityChangePart(q, 7.0, 0.9), 0.0);  // nothing available
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, ref, 0.0), 0.0);  // nothing available
   q.entropy = 3.5;       // half the reference: 0.5
   q.inlier_ratio = 0.6;  // 0.3 below the reference
-  q.degeneracy = 0.2;
+  q.degeneracy = 0.3;    // 0.2 above the reference
   q.frozen = true;
-  EXPECT_NEAR(qualityChangePart(q, 7.0, 0.9), 0.5 + 0.3 + 0.2 + 1.0, 1e-12);
-  EXPECT_NEAR(qualityChangePart(q, -1.0, -1.0), 0.2 + 1.0, 1e-12);  // no references yet
+  EXPECT_NEAR(qualityChangePart(q, ref, 0.0), 0.5 + 0.3 + 0.2 + 1.0, 1e-12);
+  EXPECT_NEAR(qualityChangePart(q, none, 0.0), 1.0, 1e-12);  // only the frozen flag
   q.frozen = false;
-  q.degeneracy = 0.0;
-  q.entropy = 8.0;  // increases are not penalised
+  q.degeneracy = 0.05;  // below the reference: no cue
+  q.entropy = 8.0;      // increases are not penalised
   q.inlier_ratio = 0.95;
-  EXPECT_DOUBLE_EQ(qualityChangePart(q, 7.0, 0.9), 0.0);
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, ref, 0.0), 0.0);
   q.entropy = kNaN;
   q.degeneracy = kNaN;
-  EXPECT_DOUBLE_EQ(qualityChangePart(q, 7.0, 0.9), 0.0);
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, ref, 0.0), 0.0);
+  // A degenerate place is not a change: a LiDAR in a corridor (degeneracy 0.9 against its
+  // reference 0.9) scores nothing; the front-end already widened that direction.
+  q.degeneracy = 0.9;
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, references(7.0, 0.9, 0.9), 0.0), 0.0);
+  q.degeneracy = 1.7;  // clamped to 1
+  EXPECT_NEAR(qualityChangePart(q, references(7.0, 0.9, 0.4), 0.0), 0.6, 1e-12);
+}
+
+TEST(FusionReliabilityWeights, ChangesWithinTheFiguresOwnNoiseDoNotCount) {
+  // dropBeyondNoise: max(0, mean - value - z sd).
+  EXPECT_NEAR(dropBeyondNoise(0.8, reference(0.9, 0.02), 2.0), 0.06, 1e-12);
+  EXPECT_DOUBLE_EQ(dropBeyondNoise(0.88, reference(0.9, 0.02), 2.0), 0.0);  // 1 sd
+  EXPECT_NEAR(dropBeyondNoise(0.88, reference(0.9, 0.02), 0.0), 0.02, 1e-12);
+  EXPECT_DOUBLE_EQ(dropBeyondNoise(0.88, reference(-1.0), 0.0), 0.0);  // no reference
+  EXPECT_DOUBLE_EQ(dropBeyondNoise(kNaN, reference(0.9), 0.0), 0.0);
+  // Entropy 6.11 against 6.2 +- 0.06 (a healthy camera's own spread): a drop of 1.5 sd,
+  // nothing at z = 2; 5.0 is a change of 1.08 beyond the noise, 1.08 / 6.2 of the reference.
+  QualityReferences ref;
+  ref.entropy = reference(6.2, 0.06);
+  ref.degeneracy = reference(0.44, 0.08);  // a stereo camera in the corridor
+  QualityFigures q;
+  q.entropy = 6.11;
+  q.degeneracy = 0.56;  // 1.5 sd up
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, ref, 2.0), 0.0);
+  EXPECT_GT(qualityChangePart(q, ref, 0.0), 0.1);
+  q.entropy = 5.0;
+  EXPECT_NEAR(qualityChangePart(q, ref, 2.0), 1.08 / 6.2, 1e-12);
+  // Through update(): the reference keeps mean and spread of the previous K figures.
+  ReliabilityOptions o;
+  o.window_k = 4;
+  ReliabilityWeights rw(o);
+  ReliabilityInput in;
+  for (double d : {0.40, 0.48, 0.40, 0.48}) {
+    in.quality.degeneracy = d;
+    rw.update("stereo", in);
+  }
+  in.quality.degeneracy = 0.50;  // mean 0.44, sd 0.0462: within 2 sd
+  EXPECT_DOUBLE_EQ(rw.update("stereo", in).quality, 0.0);
+  in.quality.degeneracy = 1.0;  // reference (0.48, 0.40, 0.48, 0.50): mean 0.465, sd 0.0443
+  EXPECT_NEAR(rw.update("stereo", in).quality, 1.0 - 0.465 - 2.0 * 0.044347115652166, 1e-9);
+  o.change_z = 11.0;
+  EXPECT_NE(o.validate(), "");
+  o.change_z = kNaN;
+  EXPECT_NE(o.validate(), "");
 }
 
 TEST(FusionReliabilityWeights, GlareCueFromSaturatedShare) {
@@ -64,9 +126,9 @@ TEST(FusionReliabilityWeights, GlareCueFromSaturatedShare) {
   EXPECT_DOUBLE_EQ(glareCue(0.5, 0.0), 0.0);     // no threshold: no cue
   QualityFigures q;
   q.saturated_share = 0.27;
-  q.degeneracy = 0.1;
-  EXPECT_NEAR(qualityChangePart(q, -1.0, -1.0), 0.1 + 0.8, 1e-12);
-  EXPECT_NEAR(qualityChangePart(q, -1.0, -1.0, 0.25), 0.1 + 0.08, 1e-12);
+  const QualityReferences none;
+  EXPECT_NEAR(qualityChangePart(q, none, 2.0), 0.8, 1e-12);  // absolute: needs no reference
+  EXPECT_NEAR(qualityChangePart(q, none, 2.0, 0.25), 0.08, 1e-12);
 
   // Through the weights: a camera in glare loses weight against a clean LiDAR at the same
   // (consistent) innovations; the option moves the threshold and is validated.
@@ -151,6 +213,7 @@ TEST(FusionReliabilityWeights, SmoothingWithTemporalPrior) {
 TEST(FusionReliabilityWeights, QualityReferenceFollowsTheSensor) {
   ReliabilityOptions o;
   o.window_k = 3;
+  o.change_z = 0.0;  // the plain change (the dead zone has its own test)
   ReliabilityWeights rw(o);
   ReliabilityInput in;
   in.quality.entropy = 7.0;

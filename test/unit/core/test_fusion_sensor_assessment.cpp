@@ -149,3 +149,46 @@ TEST(SensorAssessment, ComplexityInflatesAndSwitchesTurnItOff) {
   EXPECT_DOUBLE_EQ(s.weight("stereo"), 1.0);
   EXPECT_EQ(s.state("stereo"), SensorState::Healthy);
 }
+
+TEST(SensorAssessment, ANoisyButHealthyCameraKeepsItsWeightWhenTheSharesAreKnown) {
+  // A common prediction error x (covariance P = I) in every innovation; the LiDAR and the
+  // wheels are precise (R = 0.09 I), the camera is healthy but vague (R = 25 I). Its
+  // innovations carry little information about the others' (below tau), as its covariance
+  // says; with the prediction shares that is not held against it (Eq. 6), without them it is.
+  auto meanCameraWeight = [](bool with_shares) {
+    SensorAssessment a{AdaptiveFusionOptions(), AssessmentOptions()};
+    std::mt19937 rng(3);
+    const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(6, 6);
+    const std::map<std::string, double> noise = {{"lidar", 0.3}, {"wheels", 0.3}, {"camera", 5.0}};
+    double sum = 0.0;
+    int n = 0;
+    double floor = -1.0;
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::VectorXd x = draw(rng);
+      std::map<std::string, InnovationSample> step;
+      for (const auto& kv : noise) {
+        AssessmentInput in = input(kv.first, 0.1 * k, x + draw(rng, kv.second));
+        in.covariance = P + Eigen::MatrixXd::Identity(6, 6) * kv.second * kv.second;
+        a.assess(in, FusionMode::Normal);
+        step[kv.first].innovation = in.innovation;
+        if (with_shares) step[kv.first].prediction_share = predictionShare(P, in.covariance);
+      }
+      a.endStep(step);
+      if (k < 50) continue;
+      sum += a.weight("camera");
+      ++n;
+      SensorStatus st;
+      st.sensor_id = "camera";
+      a.fillStatus(&st);
+      floor = st.mutual_information_floor;
+      EXPECT_LT(st.mutual_information, 0.2);
+    }
+    return std::make_pair(sum / n, floor);
+  };
+  const auto with = meanCameraWeight(true);
+  const auto without = meanCameraWeight(false);
+  EXPECT_GT(with.first, 0.9);
+  EXPECT_LT(without.first, 0.7);
+  EXPECT_DOUBLE_EQ(with.second, 0.0);    // nothing a 30-step estimate could show
+  EXPECT_DOUBLE_EQ(without.second, -1.0);  // not known
+}

@@ -121,10 +121,14 @@ TEST(Conversions, StatusMessages) {
   s.state = core::SensorState::Failed;
   s.last_stamp = 12.0;
   s.dropouts = 3;
+  s.mutual_information = 0.02;
+  s.mutual_information_floor = 0.3;
   st.sensors.push_back(s);
   const auto w = conversions::toWeightsMsg(st, "base_link");
   ASSERT_EQ(w.sensors.size(), 1u);
   EXPECT_DOUBLE_EQ(w.sensors[0].weight, 0.4);
+  EXPECT_DOUBLE_EQ(w.sensors[0].mutual_information, 0.02);
+  EXPECT_DOUBLE_EQ(w.sensors[0].mutual_information_floor, 0.3);
   const auto h = conversions::toHealthMsg(st, "base_link");
   EXPECT_EQ(h.mode, dynamic_fusion_slam::SensorHealth::MODE_CONSERVATIVE);
   EXPECT_EQ(h.sensors[0].state, dynamic_fusion_slam::SensorHealthStatus::FAILED);

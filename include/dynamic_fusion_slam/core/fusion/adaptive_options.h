@@ -27,6 +27,7 @@ struct AdaptiveFusionOptions {
   double score_mahalanobis_gain = 1.0;  ///< g_m [0, 10]
   double score_entropy_gain = 1.0;      ///< g_e [0, 10]
   double score_failure_gain = 5.0;      ///< g_f [0, 50]
+  double score_change_z = 2.0;          ///< dead zone of Q's change cues [standard deviations] [0, 10]
   double min_weight = 0.01;             ///< lower bound on a weight [0, 1]
 
   // --- innovation gate (Eq. 3) -----------------------------------------------------------
@@ -51,6 +52,7 @@ struct AdaptiveFusionOptions {
   double tau = 0.05;        ///< threshold [nats] [0, 5]
   int mi_window = 30;       ///< steps [5, 500]
   double mi_penalty = 2.0;  ///< score added below tau [0, 20]
+  double mi_significance_z = 2.0;  ///< ... and significantly below what the covariances predict [0, 10]
 
   // --- environment complexity (Eq. 7) ----------------------------------------------------
   bool enable_complexity = true;

@@ -30,6 +30,8 @@ struct SensorStatus {
   double score_entropy = 0.0;
   double score_failure = 0.0;
   double mutual_information = 0.0;  ///< [nats]
+  /// The least information a healthy sensor shows, from the covariances [nats] (-1: not known).
+  double mutual_information_floor = -1.0;
   double complexity_beta = 0.0;
   bool gated = false;               ///< last measurement rejected by the innovation gate
   SensorState state = SensorState::Healthy;

@@ -15,16 +15,23 @@
  *   expectation, M = min(max(0, d^2 / dof - 1), kMaxMahalanobisPart): a consistent sensor
  *   scores ~0 (mean 2 f_6(6) = 0.224 for dof = 6), a sensor whose innovations are 3 sigma per component
  *   scores 8. No innovation this step (NaN, negative, dof < 1): M = 0.
- * - **Quality-change part Q** in [0, 5], from QualityFigures, each cue in [0, 1], summed:
- *   entropy drop max(0, (H_ref - H) / H_ref); inlier-ratio drop max(0, r_ref - r);
- *   degeneracy (absolute, clamped to [0, 1]); frozen flag (1 when the input repeats);
- *   glare (absolute, from the saturated-pixel share s with the threshold
- *   s_max = ReliabilityOptions::glare_saturated_share): min(1, max(0, (s - s_max) / s_max)),
- *   i.e. 0 up to the threshold and 1 from twice it (the simulator's glare of strength 0.8
- *   saturates 21-30 %: cue 0.4-1).
- *   H_ref and r_ref are the means of the sensor's own figures over its previous K steps (the
- *   reference follows the sensor, so Q flags *changes*; a lasting degradation is caught by M
- *   and the failure flags). A cue whose figure is not available (negative / NaN) or has no
+ * - **Quality-change part Q** in [0, 5], from QualityFigures, each cue in [0, 1], summed.
+ *   Three change cues, each against the sensor's own reference (mean mu and sample standard
+ *   deviation sd of its previous K available figures) and counted only beyond its noise,
+ *   z = change_z standard deviations (default 2):
+ *   entropy drop max(0, mu_H - H - z sd_H) / mu_H; inlier-ratio drop max(0, mu_r - r - z sd_r);
+ *   degeneracy rise max(0, D - mu_D - z sd_D) (D clamped to [0, 1]). Two absolute cues:
+ *   frozen flag (1 when the input repeats); glare from the saturated-pixel share s with the
+ *   threshold s_max = ReliabilityOptions::glare_saturated_share:
+ *   min(1, max(0, (s - s_max) / s_max)), i.e. 0 up to the threshold and 1 from twice it (the
+ *   simulator's glare of strength 0.8 saturates 21-30 %: cue 0.4-1).
+ *   The references follow the sensor, so Q flags *changes*; a lasting degradation is caught
+ *   by M and the failure flags. Degeneracy is a change cue, not a level: a front-end widens
+ *   its covariance along a degenerate direction itself, so a LiDAR in a corridor (degeneracy
+ *   0.9 for minutes) or a camera facing plain walls is not also down-weighted in every
+ *   direction for it; becoming degenerate (fog, an opening) still counts. The dead zone keeps
+ *   a healthy sensor's own scatter (a stereo camera's degeneracy 0.33-0.56 in the corridor)
+ *   out of the score. A cue whose figure is not available (negative / NaN) or has no
  *   reference yet contributes 0.
  * - **Failure part F** in {0, 1}: 1 when the step carries any transient failure flag
  *   (front-end reported invalid, the measurement was gated, inputs were dropped since the
@@ -54,6 +61,7 @@
 #include "dynamic_fusion_slam/core/fusion/adaptive_options.h"
 #include "dynamic_fusion_slam/core/types.h"
 
+#include <cmath>
 #include <deque>
 #include <limits>
 #include <map>
@@ -79,6 +87,7 @@ struct ReliabilityOptions {
   double mahalanobis_gain = 1.0;
   double entropy_gain = 1.0;
   double failure_gain = 5.0;
+  double change_z = 2.0;
   double min_weight = 0.01;
   double max_weight = std::numeric_limits<double>::infinity();  ///< cap (not in the cfg)
   /// Saturated-pixel share from which the glare cue of Q rises (not in the cfg); the visual
@@ -113,9 +122,28 @@ struct ScoreParts {
 /// M from d^2 and dof (see the file comment).
 double mahalanobisPart(double mahalanobis_sq, int dof);
 
-/// Q from the current figures and the references (H_ref, r_ref; negative: no reference) and
-/// the glare threshold (see the file comment; <= 0 or NaN: no glare cue).
-double qualityChangePart(const QualityFigures& q, double entropy_ref, double inlier_ref,
+/// A figure's reference: mean and sample standard deviation of the sensor's previous K
+/// available values (mean negative: no reference yet).
+struct FigureReference {
+  double mean = -1.0;
+  double sd = 0.0;
+  bool available() const { return std::isfinite(mean) && mean >= 0.0; }
+};
+
+/// The references of the change cues of Q.
+struct QualityReferences {
+  FigureReference entropy;
+  FigureReference inlier;
+  FigureReference degeneracy;
+};
+
+/// How far @p value lies below its reference beyond @p change_z standard deviations:
+/// max(0, mean - value - z sd); 0 when the value (negative / NaN) or the reference is missing.
+double dropBeyondNoise(double value, const FigureReference& ref, double change_z);
+
+/// Q from the current figures, their references, the dead zone @p change_z and the glare
+/// threshold (see the file comment; <= 0 or NaN: no glare cue).
+double qualityChangePart(const QualityFigures& q, const QualityReferences& ref, double change_z,
                          double glare_saturated_share = kDefaultGlareSaturatedShare);
 
 /// The glare cue of Q in [0, 1] (0 when the share is not available).
@@ -165,6 +193,7 @@ class ReliabilityWeights {
     std::deque<double> raw;
     std::deque<double> entropy;  ///< available entropies of the previous steps
     std::deque<double> inlier;   ///< available inlier ratios of the previous steps
+    std::deque<double> degeneracy;  ///< available degeneracies (clamped to 1) of the previous steps
     ScoreParts last;
     bool has_smoothed = false;
   };

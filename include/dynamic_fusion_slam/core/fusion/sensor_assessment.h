@@ -87,8 +87,9 @@ class SensorAssessment {
 
   /// Judges one measurement (see the file comment).
   AssessmentResult assess(const AssessmentInput& in, FusionMode mode);
-  /// Innovations of the sensors that measured at one keyframe (Eq. 6).
-  void endStep(const std::map<std::string, Eigen::VectorXd>& innovations);
+  /// Innovations of the sensors that measured at one keyframe, with their prediction shares
+  /// (Eq. 6).
+  void endStep(const std::map<std::string, InnovationSample>& innovations);
   /// Health timeouts at time @p now [s].
   void tick(double now);
 
