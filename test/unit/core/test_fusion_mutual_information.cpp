@@ -9,6 +9,15 @@
 
 using namespace dynamic_fusion_slam::core;
 
+namespace {
+InnovationSample sample(double nu, double share) {
+  InnovationSample s;
+  s.innovation = Eigen::VectorXd::Constant(1, nu);
+  s.prediction_share = Eigen::VectorXd::Constant(1, share);
+  return s;
+}
+}  // namespace
+
 TEST(FusionMutualInformation, HandComputedCorrelation) {
   // a - mean = (-2,-1,0,1,2), b - mean = (-2,0,-1,2,1): cov 8, vars 10, 10 -> rho 0.8.
   const std::vector<double> a = {1, 2, 3, 4, 5};
@@ -30,6 +39,8 @@ TEST(FusionMutualInformation, HandComputedCorrelation) {
 
 TEST(FusionMutualInformation, CorrelatedStreamsGiveTheAnalyticValue) {
   // a = x + 0.5 n1, b = x + n2 (x, n ~ N(0,1)): rho^2 = 1 / (1.25 * 2) = 0.4, I = -0.5 ln 0.6.
+  // The prediction shares var(x) / var(nu) are 0.8 and 0.5: the expected information from
+  // them, sqrt(0.8 * 0.5)^2 = 0.4, is the same value.
   MutualInformationOptions o;
   o.window = 2000;
   MutualInformation mi(o);
@@ -37,14 +48,17 @@ TEST(FusionMutualInformation, CorrelatedStreamsGiveTheAnalyticValue) {
   std::normal_distribution<double> n(0.0, 1.0);
   for (int k = 0; k < 2000; ++k) {
     const double x = n(rng);
-    mi.addStep({{"a", Eigen::VectorXd::Constant(1, x + 0.5 * n(rng))},
-                {"b", Eigen::VectorXd::Constant(1, x + n(rng))}});
+    mi.addStep(std::map<std::string, InnovationSample>{{"a", sample(x + 0.5 * n(rng), 0.8)},
+                                                       {"b", sample(x + n(rng), 0.5)}});
   }
   EXPECT_EQ(mi.pairedSamples("a", "b"), 2000);
   // Standard error of the estimate ~ rho (1 - rho^2) / sqrt(n) / (1 - rho^2) ~ 0.014.
   EXPECT_NEAR(mi.pairInformation("a", "b"), -0.5 * std::log(0.6), 0.04);
   EXPECT_DOUBLE_EQ(mi.pairInformation("a", "b"), mi.pairInformation("b", "a"));
   EXPECT_DOUBLE_EQ(mi.pairInformation("a", "a"), 0.0);
+  EXPECT_NEAR(mi.expectedPairInformation("a", "b"), -0.5 * std::log(0.6), 1e-9);
+  EXPECT_NEAR(mi.sensor("a").expected, -0.5 * std::log(0.6), 1e-9);
+  EXPECT_DOUBLE_EQ(mi.sensor("a").penalty, 0.0);
 }
 
 TEST(FusionMutualInformation, NoiseSensorDropsBelowTau) {
@@ -110,15 +124,6 @@ TEST(FusionMutualInformation, DisabledGivesNoPenalty) {
   EXPECT_DOUBLE_EQ(mi.sensor("a").penalty, 0.0);
 }
 
-namespace {
-InnovationSample sample(double nu, double share) {
-  InnovationSample s;
-  s.innovation = Eigen::VectorXd::Constant(1, nu);
-  s.prediction_share = Eigen::VectorXd::Constant(1, share);
-  return s;
-}
-}  // namespace
-
 TEST(FusionMutualInformation, PredictionShareIsTheDiagonalRatio) {
   Eigen::Matrix2d P, R;
   P << 1.0, 0.3, 0.3, 4.0;
@@ -134,30 +139,24 @@ TEST(FusionMutualInformation, PredictionShareIsTheDiagonalRatio) {
   EXPECT_DOUBLE_EQ(predictionShare(Pneg, P + R)[0], 0.0);
 }
 
-TEST(FusionMutualInformation, ExpectedInformationFromTheShares) {
-  // a = x + 0.5 n1, b = x + n2 with var(x) = 1: shares 0.8 and 0.5, rho^2 = 0.4, the same
-  // analytic value as the observed information of the healthy pair.
-  MutualInformationOptions o;
-  o.window = 2000;
-  MutualInformation mi(o);
+TEST(FusionMutualInformation, WithoutSharesTheExpectationIsUnknown) {
+  MutualInformation plain;
   std::mt19937 rng(7);
   std::normal_distribution<double> n(0.0, 1.0);
-  for (int k = 0; k < 2000; ++k) {
-    const double x = n(rng);
-    mi.addStep(std::map<std::string, InnovationSample>{{"a", sample(x + 0.5 * n(rng), 0.8)},
-                                                       {"b", sample(x + n(rng), 0.5)}});
-  }
-  EXPECT_NEAR(mi.expectedPairInformation("a", "b"), -0.5 * std::log(0.6), 1e-9);
-  EXPECT_NEAR(mi.sensor("a").expected, -0.5 * std::log(0.6), 1e-9);
-  EXPECT_NEAR(mi.pairInformation("a", "b"), mi.expectedPairInformation("a", "b"), 0.04);
-  EXPECT_DOUBLE_EQ(mi.sensor("a").penalty, 0.0);
-  // Innovations without shares (the old overload) make the expectation unknown.
-  MutualInformation plain(o);
   for (int k = 0; k < 10; ++k) {
     plain.addStep({{"a", Eigen::VectorXd::Constant(1, n(rng))}, {"b", Eigen::VectorXd::Constant(1, n(rng))}});
   }
   EXPECT_TRUE(std::isnan(plain.expectedPairInformation("a", "b")));
+  EXPECT_TRUE(std::isnan(plain.lowerPairInformation("a", "b")));
   EXPECT_TRUE(std::isnan(plain.sensor("a").expected));
+  // A share vector of the wrong size or outside [0, 1] counts as not known.
+  InnovationSample bad = sample(1.0, 0.5);
+  bad.prediction_share = Eigen::Vector2d(0.5, 0.5);
+  InnovationSample above = sample(1.0, 1.5);
+  for (int k = 0; k < 30; ++k) {
+    plain.addStep(std::map<std::string, InnovationSample>{{"a", bad}, {"b", above}});
+  }
+  EXPECT_TRUE(std::isnan(plain.expectedPairInformation("a", "b")));
 }
 
 TEST(FusionMutualInformation, ANoiseDominatedHealthySensorIsNotPenalised) {
