@@ -3,7 +3,8 @@
 // with independent noise, the measurement is the increment between two of them): it tracks,
 // bounds its window, gates an outlier that pulls static fusion, goes conservative when its
 // only exteroceptive sensor drops out and recovers after it, runs without IMU, and refuses
-// every kind of bad input without a NaN in the state.
+// every kind of bad input without a NaN in the state; with two healthy stand-ins it fuses as
+// static fusion does.
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
 #include "dynamic_fusion_slam/core/fusion/odometry_increment.h"
 #include "dynamic_fusion_slam/core/fusion/sliding_window_estimator.h"
@@ -15,7 +16,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <random>
+#include <string>
 
 using namespace dynamic_fusion_slam::core;
 
@@ -28,6 +31,8 @@ struct RunConfig {
   /// Stand-in faulty in [start, end): each step 0.3 m too long (a front-end that lost track).
   double fault_start = -1.0, fault_end = -1.0;
   double sigma_p = 0.01, sigma_r = 0.002;           ///< stand-in noise [m, rad]
+  /// A second, independent map-based stand-in ("stereo", same noise) when true.
+  bool second = false;
 };
 
 SlidingWindowOptions optionsFor(const sim::ScenarioOptions& so) {
@@ -66,6 +71,7 @@ class Sink : public sim::SimSink {
     if (!started_) {
       composed_ = s.pose;
       last_noisy_ = s.pose;
+      last_noisy_second_ = s.pose;
       NavState init = s;
       init.gyro_bias = R_ * s.gyro_bias;
       init.accel_bias = R_ * s.accel_bias;
@@ -78,30 +84,43 @@ class Sink : public sim::SimSink {
     const bool silent = s.t >= c_.dropout_start && s.t < c_.dropout_end;
     if (!silent) {
       std::normal_distribution<double> n(0.0, 1.0);
-      SensorMeasurement m;
-      m.sensor_id = "lidar";
-      m.kind = SensorKind::Lidar;
-      m.t_start = last_kf_.t;
-      m.t_end = s.t;
-      Pose3 noisy = s.pose;
-      noisy.translation() += Vec3(n(rng_), n(rng_), n(rng_)) * c_.sigma_p;
-      noisy.linear() = noisy.linear() * expSO3(Vec3(n(rng_), n(rng_), n(rng_)) * c_.sigma_r);
-      m.pose = last_noisy_.inverse() * noisy;
-      last_noisy_ = noisy;
+      SensorMeasurement m = standIn("lidar", SensorKind::Lidar, s, &last_noisy_);
       if (s.t >= c_.fault_start && s.t < c_.fault_end) m.pose.translation() += Vec3(0.3, 0, 0);
-      // The increment's covariance: the errors of both keyframe poses.
-      m.covariance = Mat6::Identity() * 2.0 * c_.sigma_p * c_.sigma_p;
-      m.covariance.bottomRightCorner<3, 3>() = Mat3::Identity() * 2.0 * c_.sigma_r * c_.sigma_r;
-      m.quality.feature_count = 500;
-      m.quality.inlier_ratio = 0.9;
       e_.addMeasurement(m, nullptr);
+      if (c_.second) {
+        e_.addMeasurement(standIn("stereo", SensorKind::Stereo, s, &last_noisy_second_), nullptr);
+      }
       composed_ = composed_ * m.pose;
       composed_error = (composed_.translation() - s.pose.translation()).norm();
       last_kf_ = s;
     } else {
       last_kf_ = s;  // a real front-end restarts from its last sweep after a dropout
       last_noisy_ = s.pose;
+      last_noisy_second_ = s.pose;
     }
+  }
+
+  /// The increment from the last keyframe to @p s of a stand-in whose keyframe poses are the
+  /// truth with independent noise (@p last_noisy: its previous noisy pose).
+  SensorMeasurement standIn(const std::string& id, SensorKind kind, const NavState& s,
+                            Pose3* last_noisy) {
+    std::normal_distribution<double> n(0.0, 1.0);
+    SensorMeasurement m;
+    m.sensor_id = id;
+    m.kind = kind;
+    m.t_start = last_kf_.t;
+    m.t_end = s.t;
+    Pose3 noisy = s.pose;
+    noisy.translation() += Vec3(n(rng_), n(rng_), n(rng_)) * c_.sigma_p;
+    noisy.linear() = noisy.linear() * expSO3(Vec3(n(rng_), n(rng_), n(rng_)) * c_.sigma_r);
+    m.pose = last_noisy->inverse() * noisy;
+    *last_noisy = noisy;
+    // The increment's covariance: the errors of both keyframe poses.
+    m.covariance = Mat6::Identity() * 2.0 * c_.sigma_p * c_.sigma_p;
+    m.covariance.bottomRightCorner<3, 3>() = Mat3::Identity() * 2.0 * c_.sigma_r * c_.sigma_r;
+    m.quality.feature_count = 500;
+    m.quality.inlier_ratio = 0.9;
+    return m;
   }
 
   /// Estimate against the truth at each IMU stamp with a state.
@@ -119,6 +138,7 @@ class Sink : public sim::SimSink {
     modes.push_back({t, st.mode});
     for (const auto& x : st.sensors) {
       if (x.sensor_id == "lidar") lidar_states.push_back({t, x.state});
+      weights[x.sensor_id].push_back(x.weight);
     }
   }
 
@@ -127,6 +147,23 @@ class Sink : public sim::SimSink {
     for (const auto& e : errors)
       if (e.first >= a && e.first < b) m = std::max(m, e.second);
     return m;
+  }
+  double rmsErrorBetween(double a, double b) const {
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& e : errors) {
+      if (e.first < a || e.first >= b) continue;
+      sum += e.second * e.second;
+      ++n;
+    }
+    return n > 0 ? std::sqrt(sum / n) : std::numeric_limits<double>::infinity();
+  }
+  double meanWeight(const std::string& id) const {
+    const auto it = weights.find(id);
+    if (it == weights.end() || it->second.empty()) return -1.0;
+    double sum = 0.0;
+    for (double w : it->second) sum += w;
+    return sum / it->second.size();
   }
   double errorAt(double t) const {
     for (const auto& e : errors)
@@ -138,12 +175,14 @@ class Sink : public sim::SimSink {
   std::vector<std::pair<double, double>> errors;
   std::vector<std::pair<double, FusionMode>> modes;
   std::vector<std::pair<double, SensorState>> lidar_states;
+  std::map<std::string, std::vector<double>> weights;  ///< per sensor, at every recorded stamp
   int non_finite = 0;
   double composed_error = 0.0;  ///< the stand-in's own composition against the truth
 
  private:
   Pose3 composed_ = Pose3::Identity();
   Pose3 last_noisy_ = Pose3::Identity();
+  Pose3 last_noisy_second_ = Pose3::Identity();
   Estimator& e_;
   Mat3 R_;
   RunConfig c_;
@@ -209,6 +248,40 @@ TEST(SlidingWindow, TracksWithImuWheelsAndRelativePoses) {
   // Every measurement was solved; the records carry the cost.
   ASSERT_FALSE(e.solveRecords().empty());
   for (const auto& r : e.solveRecords()) EXPECT_GT(r.nodes, 0);
+}
+
+TEST(SlidingWindow, HealthySensorsFuseAsStaticFusionDoes) {
+  // Nothing wrong: two stand-ins whose noise is what their covariances say (no wheels: the
+  // simulator's slip makes them inconsistent, and rightly down-weighted). The adaptive
+  // mechanisms must then stay out of the way: the weights near 1 and the error that of static
+  // fusion (a healthy sensor's score noise once cost 14-17% of ATE in the corridor).
+  RunConfig c;
+  c.duration = 12.0;
+  c.wheel = false;
+  c.second = true;
+  const sim::ScenarioOptions so = scenario(c.duration);
+  sim::Simulator sa(so);
+  SlidingWindowEstimator adaptive(optionsFor(so));
+  Sink a(adaptive, sa, c);
+  sa.run(a);
+  sim::Simulator ss(so);
+  SlidingWindowOptions so_static = optionsFor(so);
+  so_static.adaptive = so_static.adaptive.staticFusion();
+  SlidingWindowEstimator fixed(so_static);
+  Sink s(fixed, ss, c);
+  ss.run(s);
+  const double ea = a.rmsErrorBetween(1.0, 100.0), es = s.rmsErrorBetween(1.0, 100.0);
+  std::printf("healthy: rms error adaptive %.4f m, static %.4f m; mean weight lidar %.3f, stereo %.3f\n",
+              ea, es, a.meanWeight("lidar"), a.meanWeight("stereo"));
+  EXPECT_EQ(a.non_finite, 0);
+  EXPECT_GT(a.meanWeight("lidar"), 0.9);
+  EXPECT_GT(a.meanWeight("stereo"), 0.9);
+  EXPECT_LT(ea, 1.15 * es + 0.002);
+  for (const auto& x : adaptive.status().sensors) {
+    if (x.sensor_id == "lidar") {
+      EXPECT_EQ(x.state, SensorState::Healthy);
+    }
+  }
 }
 
 TEST(SlidingWindow, FaultyFrontEndIsRejectedWhileStaticFusionIsPulled) {
