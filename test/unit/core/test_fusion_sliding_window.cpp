@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -203,6 +204,25 @@ sim::ScenarioOptions scenario(double duration) {
   return so;
 }
 
+/// The same run through adaptive and through static fusion.
+struct AdaptiveAndStatic {
+  explicit AdaptiveAndStatic(const RunConfig& c)
+      : so(scenario(c.duration)), sim_adaptive(so), sim_static(so) {
+    adaptive = std::make_unique<SlidingWindowEstimator>(optionsFor(so));
+    SlidingWindowOptions o = optionsFor(so);
+    o.adaptive = o.adaptive.staticFusion();
+    fixed = std::make_unique<SlidingWindowEstimator>(o);
+    adaptive_sink = std::make_unique<Sink>(*adaptive, sim_adaptive, c);
+    static_sink = std::make_unique<Sink>(*fixed, sim_static, c);
+    sim_adaptive.run(*adaptive_sink);
+    sim_static.run(*static_sink);
+  }
+  sim::ScenarioOptions so;
+  sim::Simulator sim_adaptive, sim_static;
+  std::unique_ptr<SlidingWindowEstimator> adaptive, fixed;
+  std::unique_ptr<Sink> adaptive_sink, static_sink;
+};
+
 }  // namespace
 
 TEST(SlidingWindow, FactoryBuildsIt) {
@@ -259,17 +279,10 @@ TEST(SlidingWindow, HealthySensorsFuseAsStaticFusionDoes) {
   c.duration = 12.0;
   c.wheel = false;
   c.second = true;
-  const sim::ScenarioOptions so = scenario(c.duration);
-  sim::Simulator sa(so);
-  SlidingWindowEstimator adaptive(optionsFor(so));
-  Sink a(adaptive, sa, c);
-  sa.run(a);
-  sim::Simulator ss(so);
-  SlidingWindowOptions so_static = optionsFor(so);
-  so_static.adaptive = so_static.adaptive.staticFusion();
-  SlidingWindowEstimator fixed(so_static);
-  Sink s(fixed, ss, c);
-  ss.run(s);
+  AdaptiveAndStatic run(c);
+  const Sink& a = *run.adaptive_sink;
+  const Sink& s = *run.static_sink;
+  const SlidingWindowEstimator& adaptive = *run.adaptive;
   const double ea = a.rmsErrorBetween(1.0, 100.0), es = s.rmsErrorBetween(1.0, 100.0);
   std::printf("healthy: rms error adaptive %.4f m, static %.4f m; mean weight lidar %.3f, stereo %.3f\n",
               ea, es, a.meanWeight("lidar"), a.meanWeight("stereo"));
@@ -289,17 +302,10 @@ TEST(SlidingWindow, FaultyFrontEndIsRejectedWhileStaticFusionIsPulled) {
   c.fault_start = 4.0;
   c.fault_end = 5.0;
   c.wheel = true;
-  const sim::ScenarioOptions so = scenario(c.duration);
-  sim::Simulator sa(so);
-  SlidingWindowEstimator adaptive(optionsFor(so));
-  Sink a(adaptive, sa, c);
-  sa.run(a);
-  sim::Simulator ss(so);
-  SlidingWindowOptions so_static = optionsFor(so);
-  so_static.adaptive = so_static.adaptive.staticFusion();
-  SlidingWindowEstimator fixed(so_static);
-  Sink s(fixed, ss, c);
-  ss.run(s);
+  AdaptiveAndStatic run(c);
+  const Sink& a = *run.adaptive_sink;
+  const Sink& s = *run.static_sink;
+  const SlidingWindowEstimator& adaptive = *run.adaptive;
   const double ea = a.maxErrorBetween(4.0, 6.0);
   const double es = s.maxErrorBetween(4.0, 6.0);
   EXPECT_LT(ea, 0.2);
