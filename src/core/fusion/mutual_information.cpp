@@ -73,9 +73,7 @@ double gaussianMutualInformation(const std::vector<double>& a, const std::vector
   }
   if (m < 3) return 0.0;
   const double rho = correlation(a, b);
-  if (!std::isfinite(rho)) return 0.0;
-  const double r = std::min(std::abs(rho), kMaxAbsRho);
-  return -0.5 * std::log(1.0 - r * r);
+  return std::isfinite(rho) ? informationOf(rho) : 0.0;
 }
 
 Eigen::VectorXd predictionShare(const Eigen::MatrixXd& P, const Eigen::MatrixXd& Sigma) {
