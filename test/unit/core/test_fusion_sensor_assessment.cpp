@@ -1,6 +1,7 @@
 // The per-measurement adaptive decisions: consistent sensors are accepted at weight 1, an
 // outlier is gated, a sensor cannot be gated for ever, a failing sensor loses its weight and
-// its health, complexity inflates the covariance, and the switches turn each part off.
+// its health, complexity inflates the covariance, the switches turn each part off, and a
+// healthy camera dominated by its own noise is not penalised by Eq. 6.
 #include "dynamic_fusion_slam/core/fusion/sensor_assessment.h"
 
 #include <gtest/gtest.h>
