@@ -134,27 +134,32 @@ bool MutualInformation::expectedCorrelation(const std::string& a, const std::str
   return true;
 }
 
-double MutualInformation::expectedPairInformation(const std::string& a, const std::string& b) const {
+bool MutualInformation::pairExpectation(const std::string& a, const std::string& b,
+                                        double* expected, double* lower) const {
   Eigen::VectorXd rho;
   int n = 0;
-  if (!expectedCorrelation(a, b, &rho, &n)) return std::numeric_limits<double>::quiet_NaN();
-  double sum = 0.0;
-  for (int c = 0; c < dim_; ++c) sum += informationOf(rho[c]);
-  return sum / dim_;
+  if (!expectedCorrelation(a, b, &rho, &n)) return false;
+  // Fisher: atanh(rho_hat) ~ N(atanh(rho), 1 / (n - 3)).
+  const double margin = std::max(options_.significance_z, 0.0) / std::sqrt(std::max(n - 3, 1));
+  double e = 0.0, l = 0.0;
+  for (int c = 0; c < dim_; ++c) {
+    e += informationOf(rho[c]);
+    const double z = std::atanh(std::min(rho[c], kMaxAbsRho)) - margin;
+    l += z > 0.0 ? informationOf(std::tanh(z)) : 0.0;
+  }
+  *expected = e / dim_;
+  *lower = l / dim_;
+  return true;
+}
+
+double MutualInformation::expectedPairInformation(const std::string& a, const std::string& b) const {
+  double e = 0.0, l = 0.0;
+  return pairExpectation(a, b, &e, &l) ? e : std::numeric_limits<double>::quiet_NaN();
 }
 
 double MutualInformation::lowerPairInformation(const std::string& a, const std::string& b) const {
-  Eigen::VectorXd rho;
-  int n = 0;
-  if (!expectedCorrelation(a, b, &rho, &n)) return std::numeric_limits<double>::quiet_NaN();
-  // Fisher: atanh(rho_hat) ~ N(atanh(rho), 1 / (n - 3)).
-  const double margin = std::max(options_.significance_z, 0.0) / std::sqrt(std::max(n - 3, 1));
-  double sum = 0.0;
-  for (int c = 0; c < dim_; ++c) {
-    const double z = std::atanh(std::min(rho[c], kMaxAbsRho)) - margin;
-    sum += z > 0.0 ? informationOf(std::tanh(z)) : 0.0;
-  }
-  return sum / dim_;
+  double e = 0.0, l = 0.0;
+  return pairExpectation(a, b, &e, &l) ? l : std::numeric_limits<double>::quiet_NaN();
 }
 
 int MutualInformation::pairedSamples(const std::string& a, const std::string& b) const {
@@ -199,8 +204,13 @@ SensorInformation MutualInformation::sensor(const std::string& a) const {
   for (const auto& b : others) {
     if (pairedSamples(a, b) < std::max(options_.min_pairs, 3)) continue;
     sum += pairInformation(a, b);
-    expected += expectedPairInformation(a, b);  // NaN from one pair makes E_a unknown
-    lower += lowerPairInformation(a, b);
+    double e = 0.0, l = 0.0;
+    if (pairExpectation(a, b, &e, &l)) {
+      expected += e;
+      lower += l;
+    } else {
+      expected = std::numeric_limits<double>::quiet_NaN();  // one pair unknown: E_a unknown
+    }
     ++out.pairs;
   }
   if (out.pairs > 0) {

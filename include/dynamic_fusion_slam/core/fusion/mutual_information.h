@@ -132,6 +132,9 @@ class MutualInformation {
   /// when fewer than min_pairs or a paired step lacks the shares.
   bool expectedCorrelation(const std::string& a, const std::string& b, Eigen::VectorXd* rho,
                            int* n) const;
+  /// E_ab and L_ab from one pass over the window; false as for expectedCorrelation.
+  bool pairExpectation(const std::string& a, const std::string& b, double* expected,
+                       double* lower) const;
 
   std::deque<std::map<std::string, InnovationSample>> steps_;
   int dim_ = -1;
