@@ -214,13 +214,17 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
   eval::EvaluationOptions eo;
   eo.association.max_dt = 0.02;
   eo.gap_threshold = 0.5;
-  const eval::EvaluationReport rep = eval::evaluate(gt, r.trajectory, faults, nullptr, eo, control);
+  const eval::EvaluationReport rep = eval::evaluate(gt, r.trajectory, faults, &r.covariances, eo, control);
   if (!rep.ok) {
     row.error = rep.error;
     return row;
   }
   row.ate = rep.ate.translation.rmse;
   row.tracking = rep.tracking.rate;
+  if (rep.has_ici && rep.ici.ok) {
+    row.ici = rep.ici.ici;
+    row.mean_nees = rep.ici.mean_nees;
+  }
   row.drift = rep.drift;
   double sum = 0.0;
   for (const auto& f : rep.faults) {
@@ -477,6 +481,8 @@ int main(int argc, char** argv) {
           }
           std::printf("\n");
         }
+        std::printf("%-12s   output covariance: ICI %.3f (share within its 3 sigma), position NEES mean %.1f (3 dof)\n",
+                    "", r.ici, r.mean_nees);
         std::printf("%-12s   mean per solve: %.2f ms total = solve %.2f + marginalise %.2f + covariance %.2f; %.1f iterations, %.1f nodes\n",
                     "", r.mean_ms, r.solve_ms, r.marg_ms, r.cov_ms, r.iterations, r.nodes);
       }

@@ -25,6 +25,7 @@ struct Row {
   double mean_recovery = NAN;
   double median_ms = NAN, p99_ms = NAN, mean_ms = NAN;
   double replay_s = 0.0;
+  double ici = NAN, mean_nees = NAN;  ///< output consistency (eval/indices.h), position, 3 dof
   double solve_ms = NAN, marg_ms = NAN, cov_ms = NAN, iterations = NAN, nodes = NAN;
   std::vector<eval::RecoveryResult> recovery;  ///< per fault, in the schedule's order
   eval::DriftSeries drift;                     ///< the per-frame error the recoveries use

@@ -120,6 +120,7 @@ ReplayResult replayInputs(const std::vector<RecordedInput>& inputs, Estimator& e
     const NavState s = estimator.state();
     if (!r.trajectory.empty() && !(s.t >= r.trajectory.back().t + std::max(period, 1e-9))) return;
     r.trajectory.push_back({s.t, s.pose});
+    r.covariances.push_back({s.t, estimator.poseCovariance().topLeftCorner<3, 3>()});
   };
   for (const auto& in : inputs) {
     const double t = in.imu ? in.sample.t : in.measurement.t_start;

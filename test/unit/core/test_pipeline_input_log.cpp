@@ -1,5 +1,6 @@
 // The recorded input log: what is saved reads back bit for bit (including the "not available"
-// NaN figures), and broken files are refused with the line that failed.
+// NaN figures), and broken files are refused with the line that failed. A replay records the
+// estimator's position covariance with every trajectory stamp (the bench's consistency figures).
 #include "dynamic_fusion_slam/core/pipeline/input_log.h"
 
 #include <gtest/gtest.h>
@@ -59,7 +60,48 @@ InputLog sampleLog() {
   return log;
 }
 
+/// Its state advances with every IMU sample; its position variance is the sample's stamp.
+class ClockEstimator : public Estimator {
+ public:
+  void setInitialState(const NavState& s) override { state_ = s; }
+  bool addImu(const ImuSample& s, std::string*) override {
+    state_.t = s.t;
+    return true;
+  }
+  bool addMeasurement(const SensorMeasurement&, std::string*) override { return false; }
+  bool hasState() const override { return true; }
+  NavState state() const override { return state_; }
+  Mat6 poseCovariance() const override { return Mat6::Identity() * state_.t; }
+  FusionStatus status() const override { return FusionStatus(); }
+  std::string name() const override { return "clock"; }
+
+ private:
+  NavState state_;
+};
+
 }  // namespace
+
+TEST(Replay, RecordsTheCovarianceAtEveryTrajectoryStamp) {
+  std::vector<RecordedInput> inputs;
+  for (int k = 1; k <= 10; ++k) {
+    RecordedInput in;
+    in.sample.t = 0.02 * k;
+    inputs.push_back(in);
+  }
+  RecordedInput m;
+  m.imu = false;
+  m.measurement.t_start = 0.1;
+  inputs.push_back(m);
+  ClockEstimator est;
+  const ReplayResult r = replayInputs(inputs, est, nullptr, 0.05);
+  EXPECT_EQ(r.refused, 1);
+  ASSERT_EQ(r.trajectory.size(), 4u);  // 0.02, 0.08, 0.14, 0.20 with the 0.05 s period
+  ASSERT_EQ(r.covariances.size(), r.trajectory.size());
+  for (std::size_t k = 0; k < r.trajectory.size(); ++k) {
+    EXPECT_DOUBLE_EQ(r.covariances[k].t, r.trajectory[k].t);
+    EXPECT_TRUE(r.covariances[k].covariance.isApprox(Mat3::Identity() * r.trajectory[k].t));
+  }
+}
 
 TEST(InputLog, RoundTripIsExact) {
   const InputLog in = sampleLog();

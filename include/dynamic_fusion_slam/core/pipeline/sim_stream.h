@@ -8,6 +8,7 @@
  */
 #pragma once
 
+#include "dynamic_fusion_slam/core/eval/covariance_io.h"
 #include "dynamic_fusion_slam/core/eval/recovery.h"
 #include "dynamic_fusion_slam/core/fusion/estimator.h"
 #include "dynamic_fusion_slam/core/fusion/odometry_increment.h"
@@ -98,6 +99,8 @@ class RecordingEstimator : public Estimator {
 /// What a replay produced.
 struct ReplayResult {
   Trajectory trajectory;              ///< the state whenever its time advanced past the period
+  /// The estimator's 3x3 position covariance at each trajectory stamp (same order).
+  std::vector<eval::StampedCovariance> covariances;
   std::vector<FusionStatus> status;   ///< after each accepted measurement
   long refused = 0;
 };
