@@ -30,6 +30,8 @@ std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& 
   pnh.param("chain_max_degeneracy", sw.chain.max_degeneracy, sw.chain.max_degeneracy);
   pnh.param("chain_lidar_drift", sw.chain.lidar_drift_translation, sw.chain.lidar_drift_translation);
   pnh.param("chain_visual_drift", sw.chain.visual_drift_translation, sw.chain.visual_drift_translation);
+  pnh.param("chain_frames", sw.chain.frames, sw.chain.frames);
+  pnh.param("chain_frame_anchor_scale", sw.chain.frame_anchor_scale, sw.chain.frame_anchor_scale);
   std::vector<std::string> fused;
   pnh.param("fused_sensors", fused, fused);
   sw.sensors = std::set<std::string>(fused.begin(), fused.end());

@@ -64,7 +64,7 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
   const double v = std::atof(kv.c_str() + eq + 1);
   AdaptiveFusionOptions& a = o->adaptive;
   const std::map<std::string, double*> reals = {
-      {"chain_span", &o->chain.span}, {"chain_max_step", &o->chain.max_step},
+      {"chain_span", &o->chain.span}, {"chain_frame_anchor_scale", &o->chain.frame_anchor_scale}, {"chain_max_step", &o->chain.max_step},
       {"chain_max_degeneracy", &o->chain.max_degeneracy},
       {"chain_lidar_drift", &o->chain.lidar_drift_translation},
       {"chain_visual_drift", &o->chain.visual_drift_translation},
@@ -92,7 +92,7 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"enable_mutual_information", &a.enable_mutual_information},
       {"enable_complexity", &a.enable_complexity}, {"enable_health", &a.enable_health},
       {"enable_fault_tolerance", &a.enable_fault_tolerance},
-      {"adapt_imu_noise", &o->adapt_imu_noise}, {"chain_degenerate", &o->chain.chain_degenerate}};
+      {"adapt_imu_noise", &o->adapt_imu_noise}, {"chain_degenerate", &o->chain.chain_degenerate}, {"chain_frames", &o->chain.frames}};
   if (auto it = reals.find(name); it != reals.end()) {
     *it->second = v;
   } else if (auto it = ints.find(name); it != ints.end()) {

@@ -175,6 +175,14 @@ struct DecayFunctor {
   }
 };
 
+struct PoseOnlyHoldFunctor {
+  template <typename T>
+  bool operator()(const T* x, T* out) const {
+    for (int k = 0; k < 9; ++k) out[k] = x[kNodeV + k];
+    return true;
+  }
+};
+
 }  // namespace
 
 Eigen::MatrixXd sqrtInformation(const Eigen::MatrixXd& cov) {
@@ -275,6 +283,10 @@ ceres::CostFunction* makeVelocityDecayFactor(const Mat3& unobserved_world, doubl
   f->retain = retain;
   f->inv_sigma = 1.0 / sigma;
   return new ceres::AutoDiffCostFunction<DecayFunctor, 3, kNodeSize, kNodeSize>(f);
+}
+
+ceres::CostFunction* makePoseOnlyHoldFactor() {
+  return new ceres::AutoDiffCostFunction<PoseOnlyHoldFunctor, 9, kNodeSize>(new PoseOnlyHoldFunctor);
 }
 
 }  // namespace core

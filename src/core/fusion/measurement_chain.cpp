@@ -24,6 +24,9 @@ std::string ChainOptions::validate() const {
   nonneg("visual_drift_rotation", visual_drift_rotation);
   nonneg("slip_restart_ratio", slip_restart_ratio);
   if (!(max_step > 0.0)) why << "max_step must be > 0; ";
+  if (!(frame_anchor_scale > 0.0) || !std::isfinite(frame_anchor_scale)) {
+    why << "frame_anchor_scale must be finite and > 0; ";
+  }
   if (!(max_degeneracy >= 0.0 && max_degeneracy <= 1.0)) why << "max_degeneracy must be in [0, 1]; ";
   if (!(consistency_gate > 0.0)) why << "consistency_gate must be > 0; ";
   if (degenerate_min_run < 1) why << "degenerate_min_run must be >= 1; ";
@@ -49,6 +52,7 @@ void MeasurementChains::restart(Chain* c, double t) const {
   c->path = 0.0;
   c->slip.setZero();
   c->trusted = true;
+  c->anchor_cov.setZero();
 }
 
 bool MeasurementChains::slipExceedsStep(const Chain& c, const SensorMeasurement& m) const {
@@ -104,6 +108,7 @@ SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
   c.path += m.pose.translation().norm();
   c.trusted = trusted;
   ++c.links;
+  if (c.links == 1) c.anchor_cov = m.covariance;
   SensorMeasurement z = m;
   z.t_start = c.anchor;
   z.pose = c.pose;
@@ -111,7 +116,7 @@ SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
     const bool lidar = m.kind == SensorKind::Lidar;
     const double st = (lidar ? options_.lidar_drift_translation : options_.visual_drift_translation) * c.path;
     const double sr = (lidar ? options_.lidar_drift_rotation : options_.visual_drift_rotation) * c.path;
-    z.covariance = 2.0 * m.covariance;
+    z.covariance = (options_.frames ? 1.0 : 2.0) * m.covariance;
     z.covariance.topLeftCorner<3, 3>() += Mat3::Identity() * st * st;
     z.covariance.bottomRightCorner<3, 3>() += Mat3::Identity() * sr * sr;
     const Mat3 R = c.pose.linear();
@@ -166,6 +171,11 @@ void MeasurementChains::restartWith(const SensorMeasurement& m) {
 double MeasurementChains::anchor(const std::string& sensor_id) const {
   auto it = chains_.find(sensor_id);
   return it == chains_.end() ? std::numeric_limits<double>::quiet_NaN() : it->second.anchor;
+}
+
+Mat6 MeasurementChains::anchorCovariance(const std::string& sensor_id) const {
+  auto it = chains_.find(sensor_id);
+  return it == chains_.end() ? Mat6(Mat6::Zero()) : it->second.anchor_cov;
 }
 
 int MeasurementChains::links(const std::string& sensor_id) const {

@@ -186,7 +186,9 @@ struct SlidingWindowEstimator::Impl {
                        const NavState& sb, double scale) {
     if (!options.adaptive.enable_innovation_gate) return true;
     Pose3 anchor;
-    if (!graph.poseAt(chain.t_start, &anchor)) return false;
+    if (!graph.chainFramePose(step.sensor_id, chain.t_start, &anchor) && !graph.poseAt(chain.t_start, &anchor)) {
+      return false;
+    }
     const GraphNode* b = graph.find(sb.t);
     const GraphNode* a = graph.find(ta);
     Mat6 P = predictionCovariance(ta, sb.t, sb);
@@ -254,6 +256,15 @@ struct SlidingWindowEstimator::Impl {
     bool ok;
     if (m.absolute) {
       ok = graph.addAbsolute(m.sensor_id, tb, m.pose, cov);
+    } else if (chain && options.chain.frames) {
+      // Against the chain's frame; a chain restarted by its test starts a frame at ta.
+      const bool kept = !(chain->t_start < ta - options.node_merge_tolerance) ||
+                        chainConsistent(m, *chain, ta, sb, scale);
+      const double k = options.chain.frame_anchor_scale * scale;
+      ok = kept ? graph.addChained(m.sensor_id, chain->t_start, chains.anchorCovariance(m.sensor_id) * k,
+                                   tb, chain->pose, chain->covariance * scale)
+                : graph.addChained(m.sensor_id, ta, m.covariance * k, tb, m.pose, cov);
+      if (!ok) ok = graph.addRelative(m.sensor_id, ta, tb, m.pose, cov);
     } else if (chain && chain->t_start < ta - options.node_merge_tolerance &&
                chainConsistent(m, *chain, ta, sb, scale)) {
       ok = graph.addRelative(m.sensor_id, chain->t_start, tb, chain->pose, chain->covariance * scale);

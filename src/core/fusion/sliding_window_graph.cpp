@@ -1,5 +1,7 @@
 #include "dynamic_fusion_slam/core/fusion/sliding_window_graph.h"
 
+#include "sliding_window_graph_factor.h"
+
 #include "dynamic_fusion_slam/core/fusion/inverse_blocks.h"
 #include "dynamic_fusion_slam/core/fusion/robust_loss.h"
 
@@ -25,27 +27,6 @@ struct SlidingWindowGraph::Edge {
   double cov_scale = 1.0;
   double bias_hold = 1.0;
   int dim = 15;
-};
-
-struct SlidingWindowGraph::Factor {
-  enum class Type { Relative, Anchored, Absolute, Decay };
-  Type type = Type::Relative;
-  std::string sensor_id;  ///< empty for the decay prior (never weighted)
-  double ta = 0.0;
-  double tb = 0.0;
-  std::unique_ptr<ceres::CostFunction> cost;
-  int dim = 6;
-  /// The weight last applied to it; kept while its sensor has no current weight (a sensor
-  /// that stopped reporting does not take back what it measured before).
-  double weight = 1.0;
-
-  /// The current weight of its sensor when @p weights has one (remembered), else the last one.
-  double weightFrom(const std::map<std::string, double>& weights) {
-    if (sensor_id.empty()) return 1.0;
-    auto it = weights.find(sensor_id);
-    if (it != weights.end()) weight = it->second;
-    return weight;
-  }
 };
 
 struct SlidingWindowGraph::Problem {
@@ -114,6 +95,7 @@ void SlidingWindowGraph::initialise(const NavState& state, const Mat15& cov) {
   edges_.clear();
   factors_.clear();
   history_.clear();
+  frames_.clear();
   GraphNode n;
   n.t = state.t;
   n.x = packNode(state);
@@ -123,7 +105,45 @@ void SlidingWindowGraph::initialise(const NavState& state, const Mat15& cov) {
   const Eigen::MatrixXd S = sqrtInformation(cov);
   prior_ = std::make_unique<MarginalizationPrior>(S, Eigen::VectorXd::Zero(kNodeTangent),
                                                   std::vector<NodeBlock>{n.x});
-  prior_times_ = {n.t};
+  prior_blocks_ = {BlockRef{n.t, -1}};
+}
+
+double* SlidingWindowGraph::blockOf(const BlockRef& r) {
+  if (r.frame >= 0) {
+    auto it = frames_.find(r.frame);
+    return it == frames_.end() ? nullptr : it->second.x.data();
+  }
+  GraphNode* n = findMutable(r.t);
+  return n ? n->x.data() : nullptr;
+}
+
+std::vector<SlidingWindowGraph::BlockRef> SlidingWindowGraph::refsOf(const Factor& f) const {
+  std::vector<BlockRef> refs;
+  const auto node = [&](double t) {
+    const GraphNode* n = find(t);
+    if (n) refs.push_back(BlockRef{n->t, -1});
+    return n != nullptr;
+  };
+  const auto frame = [&]() {
+    if (frames_.count(f.frame)) refs.push_back(BlockRef{0.0, f.frame});
+    return frames_.count(f.frame) > 0;
+  };
+  bool ok = true;
+  switch (f.type) {
+    case Factor::Type::Relative:
+      ok = (f.frame >= 0 ? frame() : node(f.ta)) && node(f.tb);
+      break;
+    case Factor::Type::Decay:
+      ok = node(f.ta) && node(f.tb);
+      break;
+    case Factor::Type::FrameHold:
+      ok = frame();
+      break;
+    default:
+      ok = node(f.tb);
+  }
+  if (!ok) refs.clear();
+  return refs;
 }
 
 NavState SlidingWindowGraph::predict(double t) const {
@@ -315,14 +335,18 @@ std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
     P->problem->AddParameterBlock(kv.second.x.data(), kNodeSize, &manifold_);
     P->order.push_back(kv.second.x.data());
   }
+  for (auto& kv : frames_) {
+    P->problem->AddParameterBlock(kv.second.x.data(), kNodeSize, &manifold_);
+    P->order.push_back(kv.second.x.data());
+  }
   if (prior_) {
     std::vector<double*> blocks;
-    for (double t : prior_times_) {
-      GraphNode* n = findMutable(t);
-      if (!n) break;
-      blocks.push_back(n->x.data());
+    for (const BlockRef& r : prior_blocks_) {
+      double* x = blockOf(r);
+      if (!x) break;
+      blocks.push_back(x);
     }
-    if (blocks.size() == prior_times_.size()) P->problem->AddResidualBlock(prior_.get(), nullptr, blocks);
+    if (blocks.size() == prior_blocks_.size()) P->problem->AddResidualBlock(prior_.get(), nullptr, blocks);
   }
   for (auto& kv : edges_) {
     GraphNode* a = findMutable(kv.first);
@@ -335,16 +359,12 @@ std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
   for (auto& f : factors_) {
     const double w = f->weightFrom(weights);
     if (!(w > 0.0)) continue;
-    GraphNode* b = findMutable(f->tb);
-    if (!b) continue;
-    P->losses.push_back(f->type == Factor::Type::Decay ? nullptr : lossFor(f->dim, w));
-    if (f->type == Factor::Type::Relative || f->type == Factor::Type::Decay) {
-      GraphNode* a = findMutable(f->ta);
-      if (!a) continue;
-      P->problem->AddResidualBlock(f->cost.get(), P->losses.back().get(), a->x.data(), b->x.data());
-    } else {
-      P->problem->AddResidualBlock(f->cost.get(), P->losses.back().get(), b->x.data());
-    }
+    const std::vector<BlockRef> refs = refsOf(*f);
+    if (refs.empty()) continue;
+    std::vector<double*> blocks;
+    for (const BlockRef& r : refs) blocks.push_back(blockOf(r));
+    P->losses.push_back(f->unweighted() ? nullptr : lossFor(f->dim, w));
+    P->problem->AddResidualBlock(f->cost.get(), P->losses.back().get(), blocks);
   }
   return P;
 }
@@ -354,6 +374,7 @@ SolveSummary SlidingWindowGraph::solve(const std::map<std::string, double>& weig
   SolveSummary out;
   if (nodes_.empty()) return out;
   const std::map<double, GraphNode> backup = nodes_;
+  const std::map<int, ChainFrame> frames_backup = frames_;
   auto P = build(weights);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -378,7 +399,15 @@ SolveSummary SlidingWindowGraph::solve(const std::map<std::string, double>& weig
       out.ok = false;
     }
   }
-  if (!out.ok) nodes_ = backup;  // never let a failed solve into the state
+  for (const auto& kv : frames_) {
+    if (!std::all_of(kv.second.x.begin(), kv.second.x.end(), [](double v) { return std::isfinite(v); })) {
+      out.ok = false;
+    }
+  }
+  if (!out.ok) {  // never let a failed solve into the state
+    nodes_ = backup;
+    frames_ = frames_backup;
+  }
   out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -392,7 +421,7 @@ bool SlidingWindowGraph::computeCovariances(const std::map<std::string, double>&
   ceres::CRSMatrix crs;
   if (!P->problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return false;
   const int n = crs.num_cols;
-  if (n != kNodeTangent * static_cast<int>(nodes_.size())) return false;
+  if (n != kNodeTangent * static_cast<int>(nodes_.size() + frames_.size())) return false;
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
   addNormalLower(crs.rows, crs.cols, crs.values, &H);
   std::vector<Eigen::MatrixXd> blocks;
@@ -402,94 +431,102 @@ bool SlidingWindowGraph::computeCovariances(const std::map<std::string, double>&
     kv.second.cov = blocks[k++];
     kv.second.has_cov = true;
   }
+  for (auto& kv : frames_) {
+    kv.second.cov = blocks[k++].topLeftCorner<6, 6>();
+    kv.second.has_cov = true;
+  }
   return true;
 }
 
 void SlidingWindowGraph::marginaliseExcess(const std::map<std::string, double>& weights) {
+  marginaliseFrames(weights);
   while (static_cast<int>(nodes_.size()) > std::max(options_.window_size, 2)) {
-    refreshEdges();
-    auto first = nodes_.begin();
-    const double t0 = first->first;
-    double* x0 = first->second.x.data();
-    std::vector<ResidualTerm> terms;
-    std::vector<std::unique_ptr<ceres::LossFunction>> losses;
-    std::vector<double> kept_times;
-    const auto keep = [&](double t) {
-      if (std::abs(t - t0) > options_.merge_tolerance &&
-          std::find(kept_times.begin(), kept_times.end(), t) == kept_times.end()) {
-        kept_times.push_back(t);
-      }
-    };
-    const auto block = [&](double t) { return findMutable(t)->x.data(); };
-    if (prior_ && std::find(prior_times_.begin(), prior_times_.end(), t0) != prior_times_.end()) {
-      bool all = true;
-      for (double t : prior_times_) all = all && findMutable(t);
-      if (all) {
-        ResidualTerm term;
-        term.cost = prior_.get();
-        for (double t : prior_times_) {
-          term.blocks.push_back(block(t));
-          keep(t);
-        }
-        terms.push_back(term);
-      }
-    }
-    auto e = edges_.find(t0);
-    if (e != edges_.end() && e->second->cost && findMutable(e->second->tj)) {
-      losses.push_back(lossFor(e->second->dim, 1.0));
-      terms.push_back({e->second->cost.get(), losses.back().get(), {x0, block(e->second->tj)}});
-      keep(e->second->tj);
-    }
-    for (const auto& f : factors_) {
-      const bool two = f->type == Factor::Type::Relative || f->type == Factor::Type::Decay;
-      const bool touches = f->tb == t0 || (two && f->ta == t0);
-      if (!touches || !findMutable(f->tb) || (two && !findMutable(f->ta))) continue;
-      const double w = f->weightFrom(weights);
-      if (!(w > 0.0)) continue;
-      losses.push_back(f->type == Factor::Type::Decay ? nullptr : lossFor(f->dim, w));
-      ResidualTerm term{f->cost.get(), losses.back().get(), {}};
-      if (two) term.blocks.push_back(block(f->ta));
-      term.blocks.push_back(block(f->tb));
-      terms.push_back(term);
-      if (two) keep(f->ta);
-      keep(f->tb);
-    }
-    std::sort(kept_times.begin(), kept_times.end());
-    std::vector<double*> kept;
-    for (double t : kept_times) kept.push_back(block(t));
-    std::string why;
-    std::unique_ptr<MarginalizationPrior> prior =
-        kept.empty() ? nullptr : marginalize(terms, {x0}, kept, &why);
-    // Remove what touched the node.
-    history_[t0] = unpackNode(x0, t0).pose;
-    factors_.erase(std::remove_if(factors_.begin(), factors_.end(),
-                                  [t0](const std::unique_ptr<Factor>& f) {
-                                    const bool two = f->type == Factor::Type::Relative ||
-                                                     f->type == Factor::Type::Decay;
-                                    return f->tb == t0 || (two && f->ta == t0);
-                                  }),
-                   factors_.end());
-    edges_.erase(t0);
-    nodes_.erase(first);
-    if (prior) {
-      prior_ = std::move(prior);
-      prior_times_ = kept_times;
-    } else {
-      // Keep the gauge fixed: a prior on the new oldest node from its marginal covariance.
-      ++marginalisation_failures_;
-      GraphNode& n = nodes_.begin()->second;
-      const Mat15 cov = n.has_cov ? n.cov : Mat15::Identity() * 1e-4;
-      prior_ = std::make_unique<MarginalizationPrior>(sqrtInformation(cov),
-                                                      Eigen::VectorXd::Zero(kNodeTangent),
-                                                      std::vector<NodeBlock>{n.x});
-      prior_times_ = {n.t};
-    }
+    marginaliseBlock(BlockRef{nodes_.begin()->first, -1}, weights);
   }
   if (!nodes_.empty()) {
     const double oldest_t = nodes_.begin()->first;
     while (!history_.empty() && history_.begin()->first < oldest_t - options_.anchor_history) {
       history_.erase(history_.begin());
     }
+  }
+}
+
+void SlidingWindowGraph::marginaliseBlock(const BlockRef& gone, const std::map<std::string, double>& weights) {
+  refreshEdges();
+  double* x0 = blockOf(gone);
+  if (!x0) return;
+  std::vector<ResidualTerm> terms;
+  std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  std::vector<BlockRef> kept_refs;
+  const auto keep = [&](const BlockRef& r) {
+    if (!(r == gone) && std::find(kept_refs.begin(), kept_refs.end(), r) == kept_refs.end()) kept_refs.push_back(r);
+  };
+  // The prior always (its blocks are kept when it does not hold the one that goes).
+  if (prior_) {
+    ResidualTerm term;
+    term.cost = prior_.get();
+    for (const BlockRef& r : prior_blocks_) term.blocks.push_back(blockOf(r));
+    if (std::all_of(term.blocks.begin(), term.blocks.end(), [](double* b) { return b != nullptr; })) {
+      for (const BlockRef& r : prior_blocks_) keep(r);
+      terms.push_back(term);
+    }
+  }
+  if (gone.frame < 0) {
+    auto e = edges_.find(gone.t);
+    if (e != edges_.end() && e->second->cost && findMutable(e->second->tj)) {
+      losses.push_back(lossFor(e->second->dim, 1.0));
+      terms.push_back({e->second->cost.get(), losses.back().get(), {x0, findMutable(e->second->tj)->x.data()}});
+      keep(BlockRef{e->second->tj, -1});
+    }
+  }
+  const auto touches = [this, &gone](const Factor& f) {
+    const std::vector<BlockRef> refs = refsOf(f);
+    return std::find(refs.begin(), refs.end(), gone) != refs.end();
+  };
+  for (const auto& f : factors_) {
+    if (!touches(*f)) continue;
+    const double w = f->weightFrom(weights);
+    if (!(w > 0.0)) continue;
+    losses.push_back(f->unweighted() ? nullptr : lossFor(f->dim, w));
+    ResidualTerm term{f->cost.get(), losses.back().get(), {}};
+    for (const BlockRef& r : refsOf(*f)) {
+      term.blocks.push_back(blockOf(r));
+      keep(r);
+    }
+    terms.push_back(term);
+  }
+  std::sort(kept_refs.begin(), kept_refs.end());
+  std::vector<double*> kept;
+  for (const BlockRef& r : kept_refs) kept.push_back(blockOf(r));
+  std::string why;
+  std::unique_ptr<MarginalizationPrior> prior =
+      kept.empty() ? nullptr : marginalize(terms, {x0}, kept, &why);
+  // Remove what touched the block, and the block.
+  factors_.erase(std::remove_if(factors_.begin(), factors_.end(),
+                                [&](const std::unique_ptr<Factor>& f) {
+                                  return touches(*f) || refsOf(*f).empty();
+                                }),
+                 factors_.end());
+  if (gone.frame >= 0) {
+    frames_.erase(gone.frame);
+  } else {
+    auto first = nodes_.find(gone.t);
+    history_[gone.t] = unpackNode(x0, gone.t).pose;
+    edges_.erase(gone.t);
+    nodes_.erase(first);
+  }
+  if (prior) {
+    prior_ = std::move(prior);
+    prior_blocks_ = kept_refs;
+  } else if (!nodes_.empty()) {
+    // Keep the gauge fixed: a prior on the oldest node from its marginal covariance.
+    ++marginalisation_failures_;
+    GraphNode& n = nodes_.begin()->second;
+    const Mat15 cov = n.has_cov ? n.cov : Mat15::Identity() * 1e-4;
+    prior_ = std::make_unique<MarginalizationPrior>(sqrtInformation(cov),
+                                                    Eigen::VectorXd::Zero(kNodeTangent),
+                                                    std::vector<NodeBlock>{n.x});
+    prior_blocks_ = {BlockRef{n.t, -1}};
   }
 }
 

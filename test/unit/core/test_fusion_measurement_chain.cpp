@@ -270,7 +270,9 @@ TEST(MeasurementChain, OnlyRelativeMapBasedMeasurementsAreChained) {
   bad.max_step = 0.0;
   bad.max_degeneracy = 2.0;
   bad.lidar_drift_rotation = NAN;
+  bad.frame_anchor_scale = 0.0;
   const std::string why = bad.validate();
+  EXPECT_NE(why.find("frame_anchor_scale"), std::string::npos);
   EXPECT_NE(why.find("max_step"), std::string::npos);
   EXPECT_NE(why.find("max_degeneracy"), std::string::npos);
   EXPECT_NE(why.find("lidar_drift_rotation"), std::string::npos);
@@ -307,4 +309,28 @@ TEST(MeasurementChain, ConsistencyLeavesTheTiltOut) {
   nu(0) = NAN;
   EXPECT_TRUE(std::isnan(untiltedMahalanobisSquared(nu, cov, level)));
   EXPECT_FALSE(chains.consistent(untiltedMahalanobisSquared(nu, cov, level)));
+}
+
+TEST(MeasurementChain, WithFramesTheAnchorsErrorIsTheFirstLinksAndCountedOnce) {
+  ChainOptions o;
+  o.frames = true;
+  MeasurementChains c(o);
+  EXPECT_EQ(c.anchorCovariance("lidar"), Mat6::Zero()) << "no chain yet";
+  SensorMeasurement first = step(0.0, 0.1, 0.1);
+  first.covariance = Mat6::Identity() * 3e-4;
+  c.extend(first, kKnown);
+  c.close("lidar", 0.1, false);
+  c.extend(step(0.1, 0.2, 0.1), kKnown);
+  c.close("lidar", 0.2, false);
+  const SensorMeasurement z = c.extend(step(0.2, 0.3, 0.1), kKnown);
+  EXPECT_EQ(c.anchorCovariance("lidar"), Mat6::Identity() * 3e-4);
+  // The step's own covariance (not twice it) plus the drift over 0.3 m.
+  const double st = o.lidar_drift_translation * 0.3;
+  EXPECT_NEAR(z.covariance(0, 0), 1e-4 + st * st, 1e-15);
+  // A restart (the chain was inconsistent): the new chain's first link is its anchor's error.
+  SensorMeasurement lone = step(0.2, 0.3, 0.1);
+  lone.covariance = Mat6::Identity() * 5e-4;
+  c.restartWith(lone);
+  EXPECT_EQ(c.anchor("lidar"), 0.2);
+  EXPECT_EQ(c.anchorCovariance("lidar"), Mat6::Identity() * 5e-4);
 }

@@ -72,5 +72,11 @@ ceres::CostFunction* makeMotionModelFactor(double dt, const MotionModelSigmas& s
 ceres::CostFunction* makeVelocityDecayFactor(const Mat3& unobserved_world, double retain,
                                              double sigma);
 
+/**
+ * Holds a block that only stands for a pose (a chain frame, sliding_window_graph.h) at zero
+ * velocity and biases: r = x[v, bg, ba] (9), unit weight, so those components are determined.
+ */
+ceres::CostFunction* makePoseOnlyHoldFactor();
+
 }  // namespace core
 }  // namespace dynamic_fusion_slam

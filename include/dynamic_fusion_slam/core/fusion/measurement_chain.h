@@ -44,7 +44,10 @@
  *    chain through them by 1 cm). When the refused step was the chain's only link, or when the
  *    step was not trustworthy, the chain restarts at the step's end.
  *  - the chained covariance is twice the step's (the errors of both ends) plus the front-end's
- *    slow drift, isotropic and proportional to the path length of the chain.
+ *    slow drift, isotropic and proportional to the path length of the chain. With `frames`,
+ *    the step's alone (the error of its end): the error at the anchor (the first link's
+ *    covariance, anchorCovariance()) is the chain frame's, once per chain (ChainFrame in
+ *    sliding_window_graph.h).
  */
 #pragma once
 
@@ -65,6 +68,14 @@ struct ChainOptions {
   /// Degenerate steps stay in the chain with their variance along the degenerate direction
   /// accumulated (false: they restart it, the rule before 2026-12-14; for comparisons).
   bool chain_degenerate = true;
+  /// Each chain is fused against a frame of its own (ChainFrame, sliding_window_graph.h): its
+  /// measurements then carry their own error only and the anchor's error is counted once.
+  /// Off (the default): each carries both, twice the step's covariance, fused from the anchor
+  /// node, or from its pose held fixed once it left the window. See ChainFrame for the figures.
+  bool frames = false;
+  /// With frames: the frame-to-anchor factor's covariance is the first link's times this
+  /// (> 0; below 1 ties the frame to the anchor node, see ChainFrame for what it changes).
+  double frame_anchor_scale = 1.0;
   /// Flagged steps in a row (directions within degenerate_direction_tolerance) from which on
   /// they are chained; the ones before are fused alone (>= 1: the first flagged step after a
   /// well-constrained one, e.g. the first registration after a dropout, never is).
@@ -123,6 +134,10 @@ class MeasurementChains {
   /// Links of a sensor's chain (0 when it has none).
   int links(const std::string& sensor_id) const;
 
+  /// The covariance of the front-end's error at its chain's anchor: the first link's (zero
+  /// when it has no chain).
+  Mat6 anchorCovariance(const std::string& sensor_id) const;
+
  private:
   struct Chain {
     double anchor = 0.0;
@@ -132,6 +147,7 @@ class MeasurementChains {
     double path = 0.0;  ///< [m]
     Mat3 slip = Mat3::Zero();  ///< variance accumulated along degenerate directions (anchor frame)
     bool trusted = true;  ///< the last step may be part of a chain
+    Mat6 anchor_cov = Mat6::Zero();  ///< the first link's covariance
   };
   void restart(Chain* c, double t) const;
   /// Whether @p c's slip is more than slip_restart_ratio times @p m's own standard deviation

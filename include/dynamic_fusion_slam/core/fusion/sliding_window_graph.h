@@ -52,6 +52,33 @@ struct GraphNode {
   Mat15 cov = Mat15::Identity();  ///< marginal covariance of the node (tangent), after a solve
 };
 
+/**
+ * The frame of one chained front-end measurement (measurement_chain.h): the world pose of the
+ * front-end's own frame as it was at the chain's anchor, one more pose block of the graph
+ * (a NodeBlock whose velocity and biases are held at zero). Each chained measurement is a
+ * relative-pose factor from it to its node with the covariance of that measurement alone;
+ * the error the front-end had at the anchor is one factor from the frame to the anchor node,
+ * counted once however many measurements the chain holds. A closed frame (its sensor started a
+ * new chain) or one no factor uses any more is marginalised at the next slide, as a node is.
+ *
+ * Used when ChainOptions::frames is set (off by default). Without it each chained measurement
+ * is a factor from the anchor node carrying the anchor's error too, and from the anchor's pose
+ * held fixed once the anchor left the window. Measured on the nine fault recordings
+ * (bench_fusion, adaptive fusion, 2026-12-21): the share of poses inside their own 3 sigma
+ * (ICI) goes from 0.17-0.33 to 0.72-0.79 in the corridor and from 0.26-0.80 to 0.90-0.95
+ * elsewhere, but the corridor's fault-free runs are 15-20% less accurate (0.084-0.104 against
+ * 0.071-0.085 m; the height drifts 0.16 m against 0.06 on seed 38): the frame is re-estimated
+ * with the wheels and the stereo, whose errors are not white.
+ */
+struct ChainFrame {
+  std::string sensor_id;
+  double anchor = 0.0;  ///< the anchor node's stamp
+  NodeBlock x{};
+  bool open = true;     ///< still takes measurements (a newer chain of its sensor closes it)
+  bool has_cov = false;
+  Mat6 cov = Mat6::Identity();  ///< marginal covariance of its pose, after a solve
+};
+
 struct SolveSummary {
   bool ok = false;
   int iterations = 0;
@@ -97,6 +124,19 @@ class SlidingWindowGraph {
   /// marginalised pose at ta. False when a node is missing or the covariance is bad.
   bool addRelative(const std::string& sensor_id, double ta, double tb, const Pose3& Z,
                    const Mat6& cov);
+  /**
+   * A chained measurement of @p sensor_id (@p Z: node tb in the front-end's frame at the
+   * anchor ta, covariance @p cov) as a factor from the sensor's chain frame (ChainFrame) to
+   * node tb. A chain frame anchored elsewhere is closed, and a new one made at node ta with
+   * the factor frame -> ta of covariance @p anchor_cov (the front-end's error at the anchor).
+   * False when node tb, or node ta for a new frame, is not in the window, or a covariance is bad.
+   */
+  bool addChained(const std::string& sensor_id, double ta, const Mat6& anchor_cov, double tb,
+                  const Pose3& Z, const Mat6& cov);
+  /// World pose of @p sensor_id's open chain frame anchored at @p ta, if there is one.
+  bool chainFramePose(const std::string& sensor_id, double ta, Pose3* pose) const;
+  /// Chain frames in the graph (open or waiting to be marginalised).
+  int chainFrameCount() const { return static_cast<int>(frames_.size()); }
   /// Absolute pose factor T_map_body at tb.
   bool addAbsolute(const std::string& sensor_id, double tb, const Pose3& Z, const Mat6& cov);
   /// Conservative-mode priors between the nodes at ta < tb.
@@ -123,7 +163,21 @@ class SlidingWindowGraph {
   struct Edge;
   struct Factor;
   struct Problem;
+  /// A pose block: the node at t (frame < 0) or the chain frame with that id.
+  struct BlockRef {
+    double t = 0.0;
+    int frame = -1;
+    bool operator==(const BlockRef& o) const { return frame == o.frame && (frame >= 0 || t == o.t); }
+    bool operator<(const BlockRef& o) const { return frame != o.frame ? frame < o.frame : t < o.t; }
+  };
   GraphNode* findMutable(double t);
+  double* blockOf(const BlockRef& r);
+  /// A factor's blocks, in its cost's order (empty when one of them is gone).
+  std::vector<BlockRef> refsOf(const Factor& f) const;
+  /// Marginalises one block (the oldest node or a chain frame) into the prior.
+  void marginaliseBlock(const BlockRef& r, const std::map<std::string, double>& weights);
+  /// Closed chain frames and those no factor uses any more.
+  void marginaliseFrames(const std::map<std::string, double>& weights);
   void refreshEdges();
   std::unique_ptr<Problem> build(const std::map<std::string, double>& weights);
   std::unique_ptr<ceres::LossFunction> lossFor(int dim, double weight) const;
@@ -134,7 +188,9 @@ class SlidingWindowGraph {
   std::map<double, std::unique_ptr<Edge>> edges_;  ///< by start node time
   std::vector<std::unique_ptr<Factor>> factors_;
   std::unique_ptr<MarginalizationPrior> prior_;
-  std::vector<double> prior_times_;
+  std::vector<BlockRef> prior_blocks_;
+  std::map<int, ChainFrame> frames_;  ///< by id
+  int next_frame_id_ = 0;
   std::map<double, Pose3> history_;  ///< marginalised poses
   std::deque<ImuSample> imu_;
   std::map<double, double> pending_bias_hold_;  ///< bias-hold scale by edge end time
