@@ -64,11 +64,15 @@ struct GraphNode {
  * Used when ChainOptions::frames is set (off by default). Without it each chained measurement
  * is a factor from the anchor node carrying the anchor's error too, and from the anchor's pose
  * held fixed once the anchor left the window. Measured on the nine fault recordings
- * (bench_fusion, adaptive fusion, 2026-12-21): the share of poses inside their own 3 sigma
- * (ICI) goes from 0.17-0.33 to 0.72-0.79 in the corridor and from 0.26-0.80 to 0.90-0.95
- * elsewhere, but the corridor's fault-free runs are 15-20% less accurate (0.084-0.104 against
- * 0.071-0.085 m; the height drifts 0.16 m against 0.06 on seed 38): the frame is re-estimated
- * with the wheels and the stereo, whose errors are not white.
+ * (bench_fusion --seeds 3 --control, adaptive fusion, 2026-12-21): the share of poses inside
+ * their own 3 sigma (ICI) goes from 0.17-0.33 to 0.72-0.79 in the corridor and from 0.26-0.80
+ * to 0.90-0.95 elsewhere, but the corridor's fault-free runs are 15-20% less accurate
+ * (0.084-0.104 against 0.071-0.085 m; the height drifts 0.16 m against 0.06 on seed 38): the
+ * frame is re-estimated with the wheels and the stereo, whose errors are not white. With
+ * ChainOptions::frame_anchor_scale 0.01 (the frame nearly tied to its anchor node, yet not
+ * fixed once the node left the window) ICI is 0.75-0.96 and the corridor's fault-free runs
+ * 0.068-0.091 m; outdoors adaptive fusion is 0.045-0.049 against 0.038-0.046 m without frames.
+ * Most of the consistency comes from not holding the anchor's pose fixed.
  */
 struct ChainFrame {
   std::string sensor_id;
