@@ -13,13 +13,7 @@ bool SlidingWindowGraph::addChained(const std::string& sensor_id, double ta, con
                                     double tb, const Pose3& Z, const Mat6& cov) {
   const GraphNode* b = find(tb);
   if (!b) return false;
-  int id = -1;
-  for (const auto& kv : frames_) {
-    const ChainFrame& c = kv.second;
-    if (c.open && c.sensor_id == sensor_id && std::abs(c.anchor - ta) <= options_.merge_tolerance) {
-      id = kv.first;
-    }
-  }
+  int id = openFrame(sensor_id, ta);
   std::unique_ptr<Factor> f(new Factor);
   f->type = Factor::Type::Relative;
   f->sensor_id = sensor_id;
@@ -62,15 +56,22 @@ bool SlidingWindowGraph::addChained(const std::string& sensor_id, double ta, con
   return true;
 }
 
-bool SlidingWindowGraph::chainFramePose(const std::string& sensor_id, double ta, Pose3* pose) const {
+int SlidingWindowGraph::openFrame(const std::string& sensor_id, double ta) const {
   for (const auto& kv : frames_) {
     const ChainFrame& c = kv.second;
     if (c.open && c.sensor_id == sensor_id && std::abs(c.anchor - ta) <= options_.merge_tolerance) {
-      *pose = unpackNode(c.x.data(), c.anchor).pose;
-      return true;
+      return kv.first;
     }
   }
-  return false;
+  return -1;
+}
+
+bool SlidingWindowGraph::chainFramePose(const std::string& sensor_id, double ta, Pose3* pose) const {
+  const int id = openFrame(sensor_id, ta);
+  if (id < 0) return false;
+  const ChainFrame& c = frames_.at(id);
+  *pose = unpackNode(c.x.data(), c.anchor).pose;
+  return true;
 }
 
 void SlidingWindowGraph::marginaliseFrames(const std::map<std::string, double>& weights) {

@@ -180,6 +180,8 @@ class SlidingWindowGraph {
   std::vector<BlockRef> refsOf(const Factor& f) const;
   /// Marginalises one block (the oldest node or a chain frame) into the prior.
   void marginaliseBlock(const BlockRef& r, const std::map<std::string, double>& weights);
+  /// The id of @p sensor_id's open chain frame anchored at @p ta, or -1.
+  int openFrame(const std::string& sensor_id, double ta) const;
   /// Closed chain frames and those no factor uses any more.
   void marginaliseFrames(const std::map<std::string, double>& weights);
   void refreshEdges();
