@@ -256,18 +256,21 @@ struct SlidingWindowEstimator::Impl {
     bool ok;
     if (m.absolute) {
       ok = graph.addAbsolute(m.sensor_id, tb, m.pose, cov);
-    } else if (chain && options.chain.frames) {
-      // Against the chain's frame; a chain restarted by its test starts a frame at ta.
-      const bool kept = !(chain->t_start < ta - options.node_merge_tolerance) ||
-                        chainConsistent(m, *chain, ta, sb, scale);
-      const double k = options.chain.frame_anchor_scale * scale;
-      ok = kept ? graph.addChained(m.sensor_id, chain->t_start, chains.anchorCovariance(m.sensor_id) * k,
-                                   tb, chain->pose, chain->covariance * scale)
-                : graph.addChained(m.sensor_id, ta, m.covariance * k, tb, m.pose, cov);
-      if (!ok) ok = graph.addRelative(m.sensor_id, ta, tb, m.pose, cov);
-    } else if (chain && chain->t_start < ta - options.node_merge_tolerance &&
-               chainConsistent(m, *chain, ta, sb, scale)) {
-      ok = graph.addRelative(m.sensor_id, chain->t_start, tb, chain->pose, chain->covariance * scale);
+    } else if (chain) {
+      // A chain longer than its step is tested first; one that fails restarts with the step.
+      const bool spans = chain->t_start < ta - options.node_merge_tolerance;
+      const bool kept = !spans || chainConsistent(m, *chain, ta, sb, scale);
+      if (options.chain.frames) {  // against the chain's frame; a restarted chain's starts at ta
+        const double k = options.chain.frame_anchor_scale * scale;
+        ok = kept ? graph.addChained(m.sensor_id, chain->t_start, chains.anchorCovariance(m.sensor_id) * k,
+                                     tb, chain->pose, chain->covariance * scale)
+                  : graph.addChained(m.sensor_id, ta, m.covariance * k, tb, m.pose, cov);
+        if (!ok) ok = graph.addRelative(m.sensor_id, ta, tb, m.pose, cov);
+      } else if (spans && kept) {
+        ok = graph.addRelative(m.sensor_id, chain->t_start, tb, chain->pose, chain->covariance * scale);
+      } else {
+        ok = graph.addRelative(m.sensor_id, ta, tb, m.pose, cov);
+      }
     } else {
       ok = graph.addRelative(m.sensor_id, ta, tb, m.pose, cov);
     }

@@ -479,17 +479,17 @@ void SlidingWindowGraph::marginaliseBlock(const BlockRef& gone, const std::map<s
       keep(BlockRef{e->second->tj, -1});
     }
   }
-  const auto touches = [this, &gone](const Factor& f) {
-    const std::vector<BlockRef> refs = refsOf(f);
+  const auto touches = [&gone](const std::vector<BlockRef>& refs) {
     return std::find(refs.begin(), refs.end(), gone) != refs.end();
   };
   for (const auto& f : factors_) {
-    if (!touches(*f)) continue;
+    const std::vector<BlockRef> refs = refsOf(*f);
+    if (!touches(refs)) continue;
     const double w = f->weightFrom(weights);
     if (!(w > 0.0)) continue;
     losses.push_back(f->unweighted() ? nullptr : lossFor(f->dim, w));
     ResidualTerm term{f->cost.get(), losses.back().get(), {}};
-    for (const BlockRef& r : refsOf(*f)) {
+    for (const BlockRef& r : refs) {
       term.blocks.push_back(blockOf(r));
       keep(r);
     }
@@ -504,7 +504,8 @@ void SlidingWindowGraph::marginaliseBlock(const BlockRef& gone, const std::map<s
   // Remove what touched the block, and the block.
   factors_.erase(std::remove_if(factors_.begin(), factors_.end(),
                                 [&](const std::unique_ptr<Factor>& f) {
-                                  return touches(*f) || refsOf(*f).empty();
+                                  const std::vector<BlockRef> refs = refsOf(*f);
+                                  return refs.empty() || touches(refs);
                                 }),
                  factors_.end());
   if (gone.frame >= 0) {
