@@ -23,7 +23,9 @@
 //  --control: also each recording with its faults removed (cached as <name>_control), every
 //  configuration run on it too, and each fault's recovery counted against that run's error at
 //  the same frames as well as against the pre-fault envelope, see eval::recoveryFramesAgainst)
-// Prints one table per scenario and a summary with the ratios against the baselines.
+// Before each recording's table: each sensor's steps against the truth, and the chains built
+// from them by age (fusion_bench_consistency.h). Prints one table per scenario and a summary
+// with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"
@@ -32,6 +34,7 @@
 #include "dynamic_fusion_slam/core/pipeline/input_log.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_stream.h"
 
+#include "fusion_bench_consistency.h"
 #include "fusion_bench_rows.h"
 
 #include <algorithm>
@@ -150,15 +153,6 @@ std::vector<Config> makeConfigs(const sim::ScenarioOptions& so, const std::vecto
   return c;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const std::size_t j = std::min(i + 1, v.size() - 1);
-  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
-}
-
 /// Once per second: the position error (unaligned, of the last estimate before the status, at
 /// its own stamp), the mode and each sensor's weight, state and accepted/refused counts.
 void printTrace(const ReplayResult& r, const Trajectory& gt, double fine_from, double fine_to) {
@@ -267,45 +261,6 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
     row.nodes = n / k;
   }
   return row;
-}
-
-/// Each sensor's measurements against the truth: RMS translation / rotation error and the
-/// normalised estimation error squared per dimension (1 for an honest covariance).
-void printConsistency(const std::vector<RecordedInput>& inputs, const Trajectory& gt) {
-  const auto at = [&gt](double t) {
-    auto it = std::lower_bound(gt.begin(), gt.end(), t,
-                               [](const StampedPose& p, double x) { return p.t < x; });
-    if (it == gt.end()) return gt.back();
-    if (it != gt.begin() && std::abs((it - 1)->t - t) < std::abs(it->t - t)) --it;
-    return *it;
-  };
-  struct Acc { int n = 0; double et = 0, er = 0, nees = 0, st = 0; std::vector<double> t, ne; };
-  std::map<std::string, Acc> acc;
-  for (const auto& in : inputs) {
-    if (in.imu || !in.measurement.valid || in.measurement.absolute) continue;
-    const SensorMeasurement& m = in.measurement;
-    const StampedPose a = at(m.t_start), b = at(m.t_end);
-    if (std::abs(a.t - m.t_start) > 0.006 || std::abs(b.t - m.t_end) > 0.006) continue;
-    const Vec6 e = relativePoseError(m.pose, a.pose, b.pose);
-    Acc& x = acc[m.sensor_id];
-    ++x.n;
-    x.et += e.head<3>().squaredNorm();
-    x.t.push_back(e.head<3>().norm());
-    x.er += e.tail<3>().squaredNorm();
-    if (isValidCovariance(m.covariance)) {
-      x.ne.push_back(e.dot(m.covariance.ldlt().solve(e)) / 6.0);
-      x.nees += x.ne.back();
-    }
-    x.st += m.covariance.topLeftCorner<3, 3>().trace();
-  }
-  for (const auto& kv : acc) {
-    const Acc& x = kv.second;
-    std::printf("  %-11s %5d meas: rms error %.4f m (median %.4f) %.3f deg, stated sigma %.4f m, "
-                "NEES/dof mean %.2f median %.2f\n",
-                kv.first.c_str(), x.n, std::sqrt(x.et / x.n), percentile(x.t, 0.5),
-                std::sqrt(x.er / x.n) * 180 / M_PI, std::sqrt(x.st / x.n), x.nees / x.n,
-                percentile(x.ne, 0.5));
-  }
 }
 
 /// The recorded front-end outputs of scenario @p so: from the cache when it has them, else
@@ -434,6 +389,11 @@ int main(int argc, char** argv) {
       }
       const std::vector<RecordedInput>& inputs = log.inputs;
       printConsistency(inputs, log.ground_truth);
+      SlidingWindowOptions chain_probe;  // the chain options as --set leaves them
+      for (const auto& kv : sets) applySetting(kv, &chain_probe);
+      ChainOptions chain_options = chain_probe.chain;
+      chain_options.stamp_tolerance = chain_probe.node_merge_tolerance;  // as the estimator's
+      printChainConsistency(inputs, log.ground_truth, chain_options);
       std::printf("faults:");
       for (const auto& f : so.faults) std::printf(" %s/%s %.0f-%.0f", sim::faultKindName(f.kind), f.sensor.c_str(), f.start, f.end);
       std::printf("\n%-12s %9s %9s %11s %9s %9s %9s %9s %8s\n", "config", "ATE[m]", "tracking",
