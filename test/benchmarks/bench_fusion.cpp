@@ -95,7 +95,8 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"enable_mutual_information", &a.enable_mutual_information},
       {"enable_complexity", &a.enable_complexity}, {"enable_health", &a.enable_health},
       {"enable_fault_tolerance", &a.enable_fault_tolerance},
-      {"adapt_imu_noise", &o->adapt_imu_noise}, {"chain_degenerate", &o->chain.chain_degenerate}, {"chain_frames", &o->chain.frames}};
+      {"adapt_imu_noise", &o->adapt_imu_noise}, {"chain_degenerate", &o->chain.chain_degenerate}, {"chain_frames", &o->chain.frames},
+      {"anchor_uncertainty", &o->anchor_uncertainty}};
   if (auto it = reals.find(name); it != reals.end()) {
     *it->second = v;
   } else if (auto it = ints.find(name); it != ints.end()) {

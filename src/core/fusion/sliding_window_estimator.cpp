@@ -39,6 +39,7 @@ GraphOptions graphOptions(const SlidingWindowOptions& o) {
   g.motion = o.motion;
   g.merge_tolerance = o.node_merge_tolerance;
   g.anchor_history = o.anchor_history;
+  g.anchor_uncertainty = o.anchor_uncertainty;
   return g;
 }
 

@@ -32,7 +32,9 @@ struct SlidingWindowGraph::Edge {
 struct SlidingWindowGraph::Problem {
   std::unique_ptr<ceres::Problem> problem;
   std::vector<std::unique_ptr<ceres::LossFunction>> losses;
-  std::vector<double*> order;  ///< node blocks, oldest first
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;  ///< the anchor blocks' (build())
+  std::map<double, NodeBlock> anchors;  ///< marginalised poses as blocks, by stamp
+  std::vector<double*> order;  ///< node blocks, oldest first, then frames, then anchors
 };
 
 SlidingWindowGraph::SlidingWindowGraph(const GraphOptions& options) : options_(options) {}
@@ -95,6 +97,7 @@ void SlidingWindowGraph::initialise(const NavState& state, const Mat15& cov) {
   edges_.clear();
   factors_.clear();
   history_.clear();
+  history_cov_.clear();
   frames_.clear();
   GraphNode n;
   n.t = state.t;
@@ -179,6 +182,17 @@ const GraphNode* SlidingWindowGraph::ensureNode(double t, std::string* why) {
   return &(nodes_[t] = n);
 }
 
+bool SlidingWindowGraph::historyAt(double t, double* key, Pose3* pose, Mat6* cov) const {
+  auto it = history_.lower_bound(t - options_.merge_tolerance);
+  if (it == history_.end() || std::abs(it->first - t) > options_.merge_tolerance) return false;
+  auto c = history_cov_.find(it->first);
+  if (c == history_cov_.end()) return false;
+  *key = it->first;
+  *pose = it->second;
+  *cov = c->second;
+  return true;
+}
+
 bool SlidingWindowGraph::poseAt(double t, Pose3* pose) const {
   if (const GraphNode* n = find(t)) {
     *pose = unpackNode(n->x.data(), n->t).pose;
@@ -211,6 +225,8 @@ bool SlidingWindowGraph::addRelative(const std::string& sensor_id, double ta, do
     if (!poseAt(ta, &anchor)) return false;
     f->type = Factor::Type::Anchored;
     f->ta = ta;
+    f->z = Z;
+    f->z_cov = cov;
     f->cost.reset(makeAnchoredPoseFactor(anchor, Z, cov));
   }
   if (!f->cost) return false;
@@ -323,7 +339,7 @@ std::unique_ptr<ceres::LossFunction> SlidingWindowGraph::lossFor(int dim, double
 }
 
 std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
-    const std::map<std::string, double>& weights) {
+    const std::map<std::string, double>& weights, bool anchor_blocks) {
   refreshEdges();
   auto P = std::make_unique<Problem>();
   ceres::Problem::Options po;
@@ -364,6 +380,29 @@ std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
     std::vector<double*> blocks;
     for (const BlockRef& r : refs) blocks.push_back(blockOf(r));
     P->losses.push_back(f->unweighted() ? nullptr : lossFor(f->dim, w));
+    double key;
+    Pose3 pose;
+    Mat6 cov;
+    if (anchor_blocks && f->type == Factor::Type::Anchored && historyAt(f->ta, &key, &pose, &cov)) {
+      auto it = P->anchors.find(key);
+      if (it == P->anchors.end()) {
+        NavState s;
+        s.t = key;
+        s.pose = pose;
+        it = P->anchors.emplace(key, packNode(s)).first;
+        P->problem->AddParameterBlock(it->second.data(), kNodeSize, &manifold_);
+        P->order.push_back(it->second.data());
+        Mat15 prior = Mat15::Identity() * 1e-6;  // velocity and biases held: no factor uses them
+        prior.topLeftCorner<6, 6>() = cov;
+        P->costs.push_back(std::make_unique<MarginalizationPrior>(
+            sqrtInformation(prior), Eigen::VectorXd::Zero(kNodeTangent), std::vector<NodeBlock>{it->second}));
+        P->problem->AddResidualBlock(P->costs.back().get(), nullptr, it->second.data());
+      }
+      P->costs.emplace_back(makeRelativePoseFactor(f->z, f->z_cov));
+      if (!P->costs.back()) continue;
+      P->problem->AddResidualBlock(P->costs.back().get(), P->losses.back().get(), it->second.data(), blocks[0]);
+      continue;
+    }
     P->problem->AddResidualBlock(f->cost.get(), P->losses.back().get(), blocks);
   }
   return P;
@@ -414,14 +453,14 @@ SolveSummary SlidingWindowGraph::solve(const std::map<std::string, double>& weig
 
 bool SlidingWindowGraph::computeCovariances(const std::map<std::string, double>& weights) {
   if (nodes_.empty()) return false;
-  auto P = build(weights);
+  auto P = build(weights, options_.anchor_uncertainty);
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = P->order;
   eo.apply_loss_function = true;
   ceres::CRSMatrix crs;
   if (!P->problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return false;
   const int n = crs.num_cols;
-  if (n != kNodeTangent * static_cast<int>(nodes_.size() + frames_.size())) return false;
+  if (n != kNodeTangent * static_cast<int>(nodes_.size() + frames_.size() + P->anchors.size())) return false;
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
   addNormalLower(crs.rows, crs.cols, crs.values, &H);
   std::vector<Eigen::MatrixXd> blocks;
@@ -446,6 +485,7 @@ void SlidingWindowGraph::marginaliseExcess(const std::map<std::string, double>& 
   if (!nodes_.empty()) {
     const double oldest_t = nodes_.begin()->first;
     while (!history_.empty() && history_.begin()->first < oldest_t - options_.anchor_history) {
+      history_cov_.erase(history_.begin()->first);
       history_.erase(history_.begin());
     }
   }
@@ -513,6 +553,7 @@ void SlidingWindowGraph::marginaliseBlock(const BlockRef& gone, const std::map<s
   } else {
     auto first = nodes_.find(gone.t);
     history_[gone.t] = unpackNode(x0, gone.t).pose;
+    if (first->second.has_cov) history_cov_[gone.t] = first->second.cov.topLeftCorner<6, 6>();
     edges_.erase(gone.t);
     nodes_.erase(first);
   }

@@ -24,6 +24,9 @@ struct SlidingWindowGraph::Factor {
   int frame = -1;
   std::unique_ptr<ceres::CostFunction> cost;
   int dim = 6;
+  /// Anchored: the measurement and its covariance (the cost holds them with the anchor).
+  Pose3 z = Pose3::Identity();
+  Mat6 z_cov = Mat6::Identity();
   /// The weight last applied to it; kept while its sensor has no current weight (a sensor
   /// that stopped reporting does not take back what it measured before).
   double weight = 1.0;

@@ -1,7 +1,8 @@
 // SlidingWindowGraph's chain frames (ChainFrame, sliding_window_graph.h): one frame per chain,
 // closed by the sensor's next chain and marginalised at the next slide; chained measurements
 // recover the poses through slides; the anchor's uncertainty stays in the newest pose's
-// covariance after the anchor node left the window (held fixed without frames, it does not).
+// covariance after the anchor node left the window (without frames, where the anchor's pose is
+// then held fixed, only when GraphOptions::anchor_uncertainty counts it).
 #include "dynamic_fusion_slam/core/fusion/sliding_window_graph.h"
 
 #include <gtest/gtest.h>
@@ -127,31 +128,40 @@ TEST(ChainFrames, ChainedMeasurementsRecoverThePosesThroughSlides) {
 TEST(ChainFrames, TheAnchorsUncertaintyStaysOnceItsNodeLeftTheWindow) {
   // One chain from node 0, whose position is known to 0.1 m and nothing else tells where the
   // robot is: every later position is as uncertain as that, however precise the chain.
-  auto newestVariance = [](bool frames) {
-    SlidingWindowGraph g(options(3));
+  enum class Mode { Frames, HeldCounted, HeldExact };
+  auto newestVariance = [](Mode mode) {
+    GraphOptions o = options(3);
+    o.anchor_uncertainty = mode != Mode::HeldExact;
+    SlidingWindowGraph g(o);
     initialise(&g, kPriorVar);
     for (int k = 1; k <= 8; ++k) {
       const double t = k;
       EXPECT_NE(g.ensureNode(t), nullptr);
       const Pose3 z = truth(0.0).inverse() * truth(t);
-      if (frames) {
+      if (mode == Mode::Frames) {
         EXPECT_TRUE(g.addChained("lidar", 0.0, kStep, t, z, kStep));
       } else {
         EXPECT_TRUE(g.addRelative("lidar", 0.0, t, z, 2.0 * kStep));
       }
       EXPECT_TRUE(g.solve(kNoWeights).ok);
       g.marginaliseExcess(kNoWeights);
+      EXPECT_TRUE(g.computeCovariances(kNoWeights));  // the anchor leaves with its covariance
     }
     EXPECT_EQ(g.oldest()->t, 6.0) << "the anchor node is long gone";
     EXPECT_TRUE(g.computeCovariances(kNoWeights));
     return positionVariance(*g.newest());
   };
-  const double with_frames = newestVariance(true);
-  const double held = newestVariance(false);
+  const double with_frames = newestVariance(Mode::Frames);
+  const double counted = newestVariance(Mode::HeldCounted);
+  const double exact = newestVariance(Mode::HeldExact);
   // The anchor's position variance, plus the frame-to-anchor heading error (0.01 rad) over the
   // lever arm of the chain (8 m): measured 0.0151.
   EXPECT_GT(with_frames, kPriorVar);
   EXPECT_LT(with_frames, 2.0 * kPriorVar);
-  // Without frames the anchor's pose is held fixed: only the measurement's own 2e-4 is left.
-  EXPECT_LT(held, 0.1 * kPriorVar);
+  // Held fixed once the anchor left the window, the covariance still counts the anchor's
+  // (GraphOptions::anchor_uncertainty): the prior's 0.01 plus the measurement's (0.0102).
+  EXPECT_GT(counted, kPriorVar);
+  EXPECT_LT(counted, 2.0 * kPriorVar);
+  // Held as exact: only the measurement's own 2e-4 is left.
+  EXPECT_LT(exact, 0.1 * kPriorVar);
 }

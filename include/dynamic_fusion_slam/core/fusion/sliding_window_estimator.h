@@ -69,6 +69,9 @@ struct SlidingWindowOptions {
   /// refused [s].
   double max_future = 1.0;
   double anchor_history = 60.0;        ///< [s] of marginalised poses kept for anchors
+  /// The covariances count the uncertainty of the marginalised poses chains are anchored to
+  /// (GraphOptions::anchor_uncertainty).
+  bool anchor_uncertainty = true;
   int init_samples = 100;              ///< at-rest IMU initialisation without setInitialState
   MotionModelSigmas motion;
   /// Prior of the first node (standard deviations).

@@ -42,6 +42,9 @@ struct GraphOptions {
   MotionModelSigmas motion;
   double merge_tolerance = 2e-3;     ///< [s]
   double anchor_history = 60.0;      ///< [s]
+  /// computeCovariances(): a marginalised pose an anchored factor holds fixed counts with the
+  /// covariance it had when it left the window (false: as exact, the rule before 2026-12-21).
+  bool anchor_uncertainty = true;
   double imu_keep = 2.0;             ///< [s] of IMU kept before the oldest node
 };
 
@@ -63,7 +66,8 @@ struct GraphNode {
  *
  * Used when ChainOptions::frames is set (off by default). Without it each chained measurement
  * is a factor from the anchor node carrying the anchor's error too, and from the anchor's pose
- * held fixed once the anchor left the window. Measured on the nine fault recordings
+ * held fixed once the anchor left the window (computeCovariances() then counts the covariance
+ * the anchor had when it left, GraphOptions::anchor_uncertainty, but the solve does not move it). Measured on the nine fault recordings
  * (bench_fusion --seeds 3 --control, adaptive fusion, 2026-12-21): the share of poses inside
  * their own 3 sigma (ICI) goes from 0.17-0.33 to 0.72-0.79 in the corridor and from 0.26-0.80
  * to 0.90-0.95 elsewhere, but the corridor's fault-free runs are 15-20% less accurate
@@ -185,7 +189,11 @@ class SlidingWindowGraph {
   /// Closed chain frames and those no factor uses any more.
   void marginaliseFrames(const std::map<std::string, double>& weights);
   void refreshEdges();
-  std::unique_ptr<Problem> build(const std::map<std::string, double>& weights);
+  /// @p anchor_blocks: each marginalised pose an anchored factor holds, that has a covariance,
+  /// becomes a block with that covariance as its prior and the factor a relative one from it.
+  std::unique_ptr<Problem> build(const std::map<std::string, double>& weights, bool anchor_blocks = false);
+  /// The marginalised pose within merge_tolerance of @p t and its covariance, if it has one.
+  bool historyAt(double t, double* key, Pose3* pose, Mat6* cov) const;
   std::unique_ptr<ceres::LossFunction> lossFor(int dim, double weight) const;
 
   GraphOptions options_;
@@ -198,6 +206,7 @@ class SlidingWindowGraph {
   std::map<int, ChainFrame> frames_;  ///< by id
   int next_frame_id_ = 0;
   std::map<double, Pose3> history_;  ///< marginalised poses
+  std::map<double, Mat6> history_cov_;  ///< their marginal covariances when they left
   std::deque<ImuSample> imu_;
   std::map<double, double> pending_bias_hold_;  ///< bias-hold scale by edge end time
   double imu_cov_scale_ = 1.0;
