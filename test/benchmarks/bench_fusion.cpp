@@ -23,8 +23,8 @@
 //  --control: also each recording with its faults removed (cached as <name>_control), every
 //  configuration run on it too, and each fault's recovery counted against that run's error at
 //  the same frames as well as against the pre-fault envelope, see eval::recoveryFramesAgainst)
-// Before each recording's table: each sensor's steps against the truth, and the chains built
-// from them by age (fusion_bench_consistency.h). Prints one table per scenario and a summary
+// Before each recording's table: each sensor's steps against the truth, the chains built from
+// them by age and the odometry composed over seconds (fusion_bench_consistency.h). Prints one table per scenario and a summary
 // with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
@@ -395,6 +395,7 @@ int main(int argc, char** argv) {
       ChainOptions chain_options = chain_probe.chain;
       chain_options.stamp_tolerance = chain_probe.node_merge_tolerance;  // as the estimator's
       printChainConsistency(inputs, log.ground_truth, chain_options);
+      printOdometryConsistency(inputs, log.ground_truth);
       std::printf("faults:");
       for (const auto& f : so.faults) std::printf(" %s/%s %.0f-%.0f", sim::faultKindName(f.kind), f.sensor.c_str(), f.start, f.end);
       std::printf("\n%-12s %9s %9s %11s %9s %9s %9s %9s %8s\n", "config", "ATE[m]", "tracking",

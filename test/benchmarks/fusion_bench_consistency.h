@@ -1,12 +1,14 @@
 // bench_fusion's checks of the recorded front-end outputs against the truth: each step's error
 // against its stated covariance, and the chains the estimator builds from the steps
 // (measurement_chain.h) against the chain covariance's model (twice the step's plus the drift
-// per metre travelled).
+// per metre travelled), and odometry composed over seconds (odometry_buffer.h) against its
+// composed covariance (which takes the increments' errors as white).
 #pragma once
 
 #include "dynamic_fusion_slam/core/fusion/graph_factors.h"
 #include "dynamic_fusion_slam/core/fusion/input_checks.h"
 #include "dynamic_fusion_slam/core/fusion/measurement_chain.h"
+#include "dynamic_fusion_slam/core/fusion/odometry_buffer.h"
 #include "dynamic_fusion_slam/core/pipeline/sim_stream.h"
 
 #include "fusion_bench_rows.h"
@@ -113,6 +115,39 @@ inline void printChainConsistency(const std::vector<core::RecordedInput>& inputs
       std::printf(" [%.0f-%.0f s] %d: rms %.4f m stated %.4f NEES/dof %.2f (median %.2f);", edges[i],
                   std::min(edges[i + 1], options.span), x.n, std::sqrt(x.et / x.n), std::sqrt(x.st / x.n),
                   x.meanNees(), percentile(x.ne, 0.5));
+    }
+    std::printf("\n");
+  }
+}
+
+/**
+ * Each odometry sensor's increments composed over @p horizons seconds (OdometryBuffer, from
+ * every whole second on) against the truth: the composed covariance treats the increments'
+ * errors as independent, so a NEES growing with the horizon measures their correlation (e.g. a
+ * wheel slip that lasts).
+ */
+inline void printOdometryConsistency(const std::vector<core::RecordedInput>& inputs, const core::Trajectory& gt,
+                                     const std::vector<double>& horizons = {0.5, 2.0, 5.0}) {
+  std::map<std::string, core::OdometryBuffer> buffers;
+  for (const auto& in : inputs) {
+    if (in.imu || !in.measurement.valid || in.measurement.kind != core::SensorKind::Odometry) continue;
+    buffers.emplace(in.measurement.sensor_id, core::OdometryBuffer(0.05, 1e9)).first->second.add(in.measurement);
+  }
+  for (const auto& kv : buffers) {
+    const core::OdometryBuffer& buf = kv.second;
+    if (buf.empty()) continue;
+    std::printf("  %-11s composed over:", kv.first.c_str());
+    for (double h : horizons) {
+      ErrorStats x;
+      for (double t0 = std::ceil(buf.coveredFrom()); t0 + h <= buf.coveredUntil(); t0 += 1.0) {
+        core::SensorMeasurement z;
+        core::Pose3 a, b;
+        if (!buf.compose(t0, t0 + h, &z) || !truthAt(gt, t0, &a) || !truthAt(gt, t0 + h, &b)) continue;
+        x.add(z, a, b);
+      }
+      if (x.n == 0) continue;
+      std::printf(" [%.1f s] %d: rms %.4f m stated %.4f NEES/dof %.2f (median %.2f);", h, x.n,
+                  std::sqrt(x.et / x.n), std::sqrt(x.st / x.n), x.meanNees(), percentile(x.ne, 0.5));
     }
     std::printf("\n");
   }
