@@ -33,6 +33,7 @@ std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& 
   pnh.param("chain_frames", sw.chain.frames, sw.chain.frames);
   pnh.param("chain_frame_anchor_scale", sw.chain.frame_anchor_scale, sw.chain.frame_anchor_scale);
   pnh.param("anchor_uncertainty", sw.anchor_uncertainty, sw.anchor_uncertainty);
+  pnh.param("odometry_covariance_scale", sw.odometry_covariance_scale, sw.odometry_covariance_scale);
   std::vector<std::string> fused;
   pnh.param("fused_sensors", fused, fused);
   sw.sensors = std::set<std::string>(fused.begin(), fused.end());

@@ -70,6 +70,9 @@ std::string SlidingWindowOptions::validate() const {
     why << "node intervals must be > 0; ";
   }
   if (!(max_imu_wait >= 0.0)) why << "max_imu_wait must be >= 0; ";
+  if (!(odometry_covariance_scale > 0.0) || !std::isfinite(odometry_covariance_scale)) {
+    why << "odometry_covariance_scale must be finite and > 0; ";
+  }
   if (!(max_future > 0.0)) why << "max_future must be > 0; ";
   if (!(anchor_history > 0.0)) why << "anchor_history must be > 0; ";
   if (init_samples < 10) why << "init_samples must be >= 10; ";
@@ -585,7 +588,9 @@ bool SlidingWindowEstimator::addMeasurement(const SensorMeasurement& m, std::str
   const bool odometry = m.kind == SensorKind::Odometry && !m.absolute;
   if (odometry) {
     OdometryBuffer& buf = d.odometry[m.sensor_id];
-    if (!buf.add(m)) {
+    SensorMeasurement scaled = m;
+    scaled.covariance *= d.options.odometry_covariance_scale;
+    if (!buf.add(scaled)) {
       ++st.rejected;
       if (why) *why = m.sensor_id + " measurement refused: increment does not follow the previous";
       return false;

@@ -373,6 +373,38 @@ TEST(SlidingWindow, RunsWithoutImuOnRelativePosesAlone) {
   EXPECT_LT(err.norm(), 0.35);
 }
 
+TEST(SlidingWindow, OdometryCovarianceScaleWidensWhatTheWheelsAloneTell) {
+  // Wheels alone, no IMU: the position's variance is the composed increments', scaled.
+  const auto positionVariance = [](double scale) {
+    RunConfig c;
+    const sim::ScenarioOptions so = scenario(c.duration);
+    sim::Simulator simulator(so);
+    SlidingWindowOptions o = optionsFor(so);
+    o.use_imu = false;
+    o.sensors = {"wheel_odom"};
+    o.adaptive = o.adaptive.staticFusion();
+    o.odometry_covariance_scale = scale;
+    EXPECT_TRUE(o.validate().empty()) << o.validate();
+    SlidingWindowEstimator e(o);
+    Sink sink(e, simulator, c);
+    simulator.run(sink);
+    EXPECT_TRUE(e.hasState());
+    EXPECT_EQ(sink.non_finite, 0);
+    return e.poseCovariance().topLeftCorner<3, 3>().trace();
+  };
+  const double nominal = positionVariance(1.0);
+  const double wide = positionVariance(4.0);
+  ASSERT_GT(nominal, 0.0);
+  // Less than 4: the motion model's prior between the nodes is not scaled (measured 2.86).
+  EXPECT_GT(wide / nominal, 2.5);
+  EXPECT_LT(wide / nominal, 4.0);
+  SlidingWindowOptions bad;
+  for (double v : {0.0, -1.0, std::numeric_limits<double>::infinity()}) {
+    bad.odometry_covariance_scale = v;
+    EXPECT_NE(bad.validate().find("odometry_covariance_scale"), std::string::npos) << v;
+  }
+}
+
 TEST(SlidingWindow, BadInputNeverCorruptsTheState) {
   const sim::ScenarioOptions so = scenario(1.0);
   SlidingWindowEstimator e(optionsFor(so));

@@ -63,6 +63,10 @@ struct SlidingWindowOptions {
   std::set<std::string> sensors;
   double node_merge_tolerance = 2e-3;  ///< [s]
   double odometry_node_interval = 0.1; ///< [s]
+  /// Scale of the odometry increments' stated covariances (> 0; 1: as the driver states them).
+  /// Their errors are not independent (a wheel slip lasts; bench_fusion prints the composed
+  /// odometry's NEES), which the composition between keyframes assumes.
+  double odometry_covariance_scale = 1.0;
   double imu_node_interval = 0.2;      ///< [s]
   double max_imu_wait = 0.2;           ///< [s]
   /// A measurement ending later than this after the newest input (IMU or measurement) is
