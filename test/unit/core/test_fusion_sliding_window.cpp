@@ -45,6 +45,15 @@ SlidingWindowOptions optionsFor(const sim::ScenarioOptions& so) {
   return o;
 }
 
+/// Static fusion of @p sensor alone, without the IMU.
+SlidingWindowOptions staticWithoutImu(const sim::ScenarioOptions& so, const std::string& sensor) {
+  SlidingWindowOptions o = optionsFor(so);
+  o.use_imu = false;
+  o.sensors = {sensor};
+  o.adaptive = o.adaptive.staticFusion();
+  return o;
+}
+
 class Sink : public sim::SimSink {
  public:
   Sink(Estimator& e, const sim::Simulator& s, const RunConfig& c)
@@ -358,11 +367,7 @@ TEST(SlidingWindow, RunsWithoutImuOnRelativePosesAlone) {
   c.wheel = false;
   const sim::ScenarioOptions so = scenario(c.duration);
   sim::Simulator simulator(so);
-  SlidingWindowOptions o = optionsFor(so);
-  o.use_imu = false;
-  o.sensors = {"lidar"};
-  o.adaptive = o.adaptive.staticFusion();
-  SlidingWindowEstimator e(o);
+  SlidingWindowEstimator e(staticWithoutImu(so, "lidar"));
   Sink sink(e, simulator, c);
   simulator.run(sink);
   ASSERT_TRUE(e.hasState());
@@ -379,10 +384,7 @@ TEST(SlidingWindow, OdometryCovarianceScaleWidensWhatTheWheelsAloneTell) {
     RunConfig c;
     const sim::ScenarioOptions so = scenario(c.duration);
     sim::Simulator simulator(so);
-    SlidingWindowOptions o = optionsFor(so);
-    o.use_imu = false;
-    o.sensors = {"wheel_odom"};
-    o.adaptive = o.adaptive.staticFusion();
+    SlidingWindowOptions o = staticWithoutImu(so, "wheel_odom");
     o.odometry_covariance_scale = scale;
     EXPECT_TRUE(o.validate().empty()) << o.validate();
     SlidingWindowEstimator e(o);
