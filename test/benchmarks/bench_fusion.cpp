@@ -24,8 +24,8 @@
 //  configuration run on it too, and each fault's recovery counted against that run's error at
 //  the same frames as well as against the pre-fault envelope, see eval::recoveryFramesAgainst)
 // Before each recording's table: each sensor's steps against the truth, the chains built from
-// them by age and the odometry composed over seconds (fusion_bench_consistency.h). Prints one table per scenario and a summary
-// with the ratios against the baselines.
+// them by age and the odometry composed over seconds (fusion_bench_consistency.h). Prints one
+// table per scenario and a summary with the ratios against the baselines.
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
 #include "dynamic_fusion_slam/core/fusion/estimator_factory.h"

@@ -126,12 +126,14 @@ inline void printChainConsistency(const std::vector<core::RecordedInput>& inputs
  * errors as independent, so a NEES growing with the horizon measures their correlation (e.g. a
  * wheel slip that lasts).
  */
-inline void printOdometryConsistency(const std::vector<core::RecordedInput>& inputs, const core::Trajectory& gt,
+inline void printOdometryConsistency(const std::vector<core::RecordedInput>& inputs,
+                                     const core::Trajectory& gt,
                                      const std::vector<double>& horizons = {0.5, 2.0, 5.0}) {
   std::map<std::string, core::OdometryBuffer> buffers;
   for (const auto& in : inputs) {
     if (in.imu || !in.measurement.valid || in.measurement.kind != core::SensorKind::Odometry) continue;
-    buffers.emplace(in.measurement.sensor_id, core::OdometryBuffer(0.05, 1e9)).first->second.add(in.measurement);
+    auto it = buffers.emplace(in.measurement.sensor_id, core::OdometryBuffer(0.05, 1e9)).first;
+    it->second.add(in.measurement);
   }
   for (const auto& kv : buffers) {
     const core::OdometryBuffer& buf = kv.second;

@@ -400,7 +400,8 @@ std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
       }
       P->costs.emplace_back(makeRelativePoseFactor(f->z, f->z_cov));
       if (!P->costs.back()) continue;
-      P->problem->AddResidualBlock(P->costs.back().get(), P->losses.back().get(), it->second.data(), blocks[0]);
+      P->problem->AddResidualBlock(P->costs.back().get(), P->losses.back().get(), it->second.data(),
+                                   blocks[0]);
       continue;
     }
     P->problem->AddResidualBlock(f->cost.get(), P->losses.back().get(), blocks);

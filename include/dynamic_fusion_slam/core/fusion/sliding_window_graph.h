@@ -67,8 +67,9 @@ struct GraphNode {
  * Used when ChainOptions::frames is set (off by default). Without it each chained measurement
  * is a factor from the anchor node carrying the anchor's error too, and from the anchor's pose
  * held fixed once the anchor left the window (computeCovariances() then counts the covariance
- * the anchor had when it left, GraphOptions::anchor_uncertainty, but the solve does not move it). Measured on the nine fault recordings
- * (bench_fusion --seeds 3 --control, adaptive fusion, 2026-12-21): the share of poses inside
+ * the anchor had when it left, GraphOptions::anchor_uncertainty, but the solve does not move
+ * it). Measured on the nine fault recordings (bench_fusion --seeds 3 --control, adaptive
+ * fusion, 2026-12-21, before anchor_uncertainty): the share of poses inside
  * their own 3 sigma (ICI) goes from 0.17-0.33 to 0.72-0.79 in the corridor and from 0.26-0.80
  * to 0.90-0.95 elsewhere, but the corridor's fault-free runs are 15-20% less accurate
  * (0.084-0.104 against 0.071-0.085 m; the height drifts 0.16 m against 0.06 on seed 38): the
