@@ -393,9 +393,7 @@ int main(int argc, char** argv) {
       printConsistency(inputs, log.ground_truth);
       SlidingWindowOptions chain_probe;  // the chain options as --set leaves them
       for (const auto& kv : sets) applySetting(kv, &chain_probe);
-      ChainOptions chain_options = chain_probe.chain;
-      chain_options.stamp_tolerance = chain_probe.node_merge_tolerance;  // as the estimator's
-      printChainConsistency(inputs, log.ground_truth, chain_options);
+      printChainConsistency(inputs, log.ground_truth, chain_probe.effectiveChain());
       printOdometryConsistency(inputs, log.ground_truth);
       std::printf("faults:");
       for (const auto& f : so.faults) std::printf(" %s/%s %.0f-%.0f", sim::faultKindName(f.kind), f.sensor.c_str(), f.start, f.end);

@@ -43,12 +43,6 @@ GraphOptions graphOptions(const SlidingWindowOptions& o) {
   return g;
 }
 
-ChainOptions chainOptions(const SlidingWindowOptions& o) {
-  ChainOptions c = o.chain;
-  c.stamp_tolerance = o.node_merge_tolerance;
-  return c;
-}
-
 ImuFilterOptions imuFilterOptions() {
   ImuFilterOptions f;
   f.nominal_period = 0.0;  // estimated from the stream
@@ -91,13 +85,19 @@ std::string SlidingWindowOptions::validate() const {
   return why.str();
 }
 
+ChainOptions SlidingWindowOptions::effectiveChain() const {
+  ChainOptions c = chain;
+  c.stamp_tolerance = node_merge_tolerance;
+  return c;
+}
+
 struct SlidingWindowEstimator::Impl {
   explicit Impl(const SlidingWindowOptions& o)
       : options(o),
         graph(graphOptions(o)),
         assessment(o.adaptive, o.assessment),
         imu_filter(imuFilterOptions()),
-        chains(chainOptions(o)) {}
+        chains(o.effectiveChain()) {}
 
   SlidingWindowOptions options;
   SlidingWindowGraph graph;

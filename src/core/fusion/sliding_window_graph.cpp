@@ -182,9 +182,15 @@ const GraphNode* SlidingWindowGraph::ensureNode(double t, std::string* why) {
   return &(nodes_[t] = n);
 }
 
-bool SlidingWindowGraph::historyAt(double t, double* key, Pose3* pose, Mat6* cov) const {
+std::map<double, Pose3>::const_iterator SlidingWindowGraph::historyNear(double t) const {
   auto it = history_.lower_bound(t - options_.merge_tolerance);
-  if (it == history_.end() || std::abs(it->first - t) > options_.merge_tolerance) return false;
+  if (it != history_.end() && std::abs(it->first - t) > options_.merge_tolerance) it = history_.end();
+  return it;
+}
+
+bool SlidingWindowGraph::historyAt(double t, double* key, Pose3* pose, Mat6* cov) const {
+  auto it = historyNear(t);
+  if (it == history_.end()) return false;
   auto c = history_cov_.find(it->first);
   if (c == history_cov_.end()) return false;
   *key = it->first;
@@ -198,12 +204,10 @@ bool SlidingWindowGraph::poseAt(double t, Pose3* pose) const {
     *pose = unpackNode(n->x.data(), n->t).pose;
     return true;
   }
-  auto it = history_.lower_bound(t - options_.merge_tolerance);
-  if (it != history_.end() && std::abs(it->first - t) <= options_.merge_tolerance) {
-    *pose = it->second;
-    return true;
-  }
-  return false;
+  auto it = historyNear(t);
+  if (it == history_.end()) return false;
+  *pose = it->second;
+  return true;
 }
 
 // --- factors -----------------------------------------------------------------------------

@@ -107,6 +107,9 @@ struct SlidingWindowOptions {
   /// Solves between two marginal-covariance updates (>= 1).
   int covariance_every = 5;
   std::string validate() const;  ///< empty when valid
+  /// The chain options the estimator uses: `chain` with its stamp_tolerance set to
+  /// node_merge_tolerance.
+  ChainOptions effectiveChain() const;
 };
 
 /// Per-measurement cost of the estimator (the latency benchmark's figures).

@@ -69,9 +69,9 @@ struct GraphNode {
  * held fixed once the anchor left the window (computeCovariances() then counts the covariance
  * the anchor had when it left, GraphOptions::anchor_uncertainty, but the solve does not move
  * it). Measured on the nine fault recordings (bench_fusion --seeds 3 --control, adaptive
- * fusion, 2026-12-21, before anchor_uncertainty): the share of poses inside
- * their own 3 sigma (ICI) goes from 0.17-0.33 to 0.72-0.79 in the corridor and from 0.26-0.80
- * to 0.90-0.95 elsewhere, but the corridor's fault-free runs are 15-20% less accurate
+ * fusion, 2026-12-21, before anchor_uncertainty): the share of poses inside their own 3 sigma
+ * (ICI) goes from 0.17-0.33 to 0.72-0.79 in the corridor and from 0.26-0.80 to 0.90-0.95
+ * elsewhere, but the corridor's fault-free runs are 15-20% less accurate
  * (0.084-0.104 against 0.071-0.085 m; the height drifts 0.16 m against 0.06 on seed 38): the
  * frame is re-estimated with the wheels and the stereo, whose errors are not white. With
  * ChainOptions::frame_anchor_scale 0.01 (the frame nearly tied to its anchor node, yet not
@@ -193,6 +193,8 @@ class SlidingWindowGraph {
   /// @p anchor_blocks: each marginalised pose an anchored factor holds, that has a covariance,
   /// becomes a block with that covariance as its prior and the factor a relative one from it.
   std::unique_ptr<Problem> build(const std::map<std::string, double>& weights, bool anchor_blocks = false);
+  /// The marginalised pose within merge_tolerance of @p t (history_.end() when none).
+  std::map<double, Pose3>::const_iterator historyNear(double t) const;
   /// The marginalised pose within merge_tolerance of @p t and its covariance, if it has one.
   bool historyAt(double t, double* key, Pose3* pose, Mat6* cov) const;
   std::unique_ptr<ceres::LossFunction> lossFor(int dim, double weight) const;
