@@ -414,8 +414,9 @@ int main(int argc, char** argv) {
                          false, 0.0, 0.0, "");
         }
         const bool has_control = with_control && rc.error.empty() && !rc.drift.values.empty();
-        const Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum,
-                                has_control ? &rc.drift : nullptr);
+        Row r = runConfig(c, inputs, init, log.ground_truth, faults, trace, fine_from, fine_to, tum,
+                          has_control ? &rc.drift : nullptr);
+        if (has_control) r.control_ate = rc.ate;
         rows.push_back(r);
         if (!r.error.empty()) {
           std::printf("%-12s failed: %s\n", r.name.c_str(), r.error.c_str());
@@ -450,7 +451,10 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
-  std::printf("\n== summary: ATE reduction of adaptive fusion (1 - adaptive / baseline)\n");
+  std::printf("\n== summary: ATE reduction of adaptive fusion (1 - adaptive / baseline)%s\n",
+              with_control ? "; [ceiling]: the reduction of a fusion that undid every effect of the faults and "
+                             "was otherwise the baseline (1 - baseline without faults / baseline)"
+                           : "");
   for (const auto& sc : by_seed) {
     for (const auto& rec : sc.second) {
       const Row* adaptive = nullptr;
@@ -461,6 +465,7 @@ int main(int argc, char** argv) {
       for (const auto& r : rec.rows) {
         if (r.name == "adaptive" || !std::isfinite(r.ate)) continue;
         std::printf(" vs %s %+.0f%%", r.name.c_str(), 100.0 * (1.0 - adaptive->ate / r.ate));
+        if (std::isfinite(r.control_ate)) std::printf(" [%+.0f%%]", 100.0 * (1.0 - r.control_ate / r.ate));
       }
       std::printf("\n");
     }

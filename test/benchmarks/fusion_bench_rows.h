@@ -36,6 +36,7 @@ struct Row {
   double median_ms = NAN, p99_ms = NAN, mean_ms = NAN;
   double replay_s = 0.0;
   double ici = NAN, mean_nees = NAN;  ///< output consistency (eval/indices.h), position, 3 dof
+  double control_ate = NAN;            ///< --control: the same configuration without the faults
   double solve_ms = NAN, marg_ms = NAN, cov_ms = NAN, iterations = NAN, nodes = NAN;
   std::vector<eval::RecoveryResult> recovery;  ///< per fault, in the schedule's order
   eval::DriftSeries drift;                     ///< the per-frame error the recoveries use
@@ -56,7 +57,11 @@ using RowsBySeed = std::vector<std::pair<std::string, std::vector<Recording>>>;
 
 /// Over the seeds of each scenario: per configuration the mean and standard deviation of the
 /// ATE and the worst recovery of any seed, then the reduction of adaptive fusion against each
-/// baseline from the mean ATEs and per seed.
+/// baseline from the mean ATEs and per seed, and with --control its ceiling: the reduction of a
+/// fusion that undid every effect of the faults and was otherwise the baseline, 1 - the
+/// baseline's mean ATE without the faults / its mean ATE with them. Where the faults cost the
+/// baseline little, no fault handling reaches a large reduction; only being more accurate than
+/// the baseline without faults would.
 inline void printSeedSummary(const RowsBySeed& by_seed) {
   std::printf("\n== over seeds: ATE mean +- std [m] (worst recovery of any seed [frames]); "
               "reduction 1 - adaptive / baseline of the means (per seed)\n");
@@ -66,14 +71,16 @@ inline void printSeedSummary(const RowsBySeed& by_seed) {
       for (const auto& r : rec.rows)
         if (std::find(names.begin(), names.end(), r.name) == names.end()) names.push_back(r.name);
     std::map<std::string, std::vector<double>> ate;  // per config, per seed (NAN: missing)
+    std::map<std::string, std::vector<double>> control;  // the same without the faults (--control)
     std::map<std::string, int> worst, worst_control;
     std::map<std::string, bool> unrecovered, unrecovered_control, has_control;
     for (const auto& rec : sc.second) {
       for (const auto& n : names) {
-        double v = NAN;
+        double v = NAN, vc = NAN;
         for (const auto& r : rec.rows) {
           if (r.name != n || !r.error.empty()) continue;
           v = r.ate;
+          vc = r.control_ate;
           worst[n] = std::max(worst[n], r.worst_recovery);
           if (r.recovered < r.faults) unrecovered[n] = true;
           if (!r.vs_control.empty()) {
@@ -83,6 +90,7 @@ inline void printSeedSummary(const RowsBySeed& by_seed) {
           }
         }
         ate[n].push_back(v);
+        control[n].push_back(vc);
       }
     }
     std::printf("%s (%zu seeds)\n", sc.first.c_str(), sc.second.size());
@@ -118,6 +126,16 @@ inline void printSeedSummary(const RowsBySeed& by_seed) {
           std::printf("%s%+.0f%%", k ? " " : "", 100.0 * (1.0 - ate["adaptive"][k] / v[k]));
         }
         std::printf(")");
+        // Seeds where a run is missing from either mean are left out of both (NAN in either).
+        std::vector<double> with_faults, without;
+        for (std::size_t k = 0; k < v.size() && k < control[n].size(); ++k) {
+          if (!std::isfinite(v[k]) || !std::isfinite(control[n][k])) continue;
+          with_faults.push_back(v[k]);
+          without.push_back(control[n][k]);
+        }
+        if (!with_faults.empty()) {
+          std::printf(" [ceiling %+.0f%%]", 100.0 * (1.0 - mean(without) / mean(with_faults)));
+        }
       }
       std::printf("\n");
     }
