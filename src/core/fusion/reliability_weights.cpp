@@ -70,6 +70,9 @@ std::string ReliabilityOptions::validate() const {
   if (!(glare_saturated_share > 0.0 && glare_saturated_share <= 1.0)) {
     why << "glare_saturated_share=" << glare_saturated_share << " not in (0, 1]; ";
   }
+  if (!(blur_min_variance > 0.0) || !std::isfinite(blur_min_variance)) {
+    why << "blur_min_variance=" << blur_min_variance << " must be finite and > 0; ";
+  }
   if (std::isnan(max_weight) || max_weight < min_weight || max_weight < 1.0) {
     why << "max_weight=" << max_weight << " must be >= 1 and >= min_weight; ";
   }
@@ -87,6 +90,12 @@ double glareCue(double saturated_share, double glare_saturated_share) {
   return std::min(1.0, std::max(0.0, (saturated_share - glare_saturated_share) / glare_saturated_share));
 }
 
+double blurCue(double blur, double blur_min_variance) {
+  if (!std::isfinite(blur) || blur < 0.0) return 0.0;
+  if (!std::isfinite(blur_min_variance) || blur_min_variance <= 0.0) return 0.0;
+  return std::min(1.0, std::max(0.0, (blur_min_variance - blur) / (0.5 * blur_min_variance)));
+}
+
 double dropBeyondNoise(double value, const FigureReference& ref, double change_z) {
   if (!std::isfinite(value) || value < 0.0 || !ref.available()) return 0.0;
   const double z = std::isfinite(change_z) ? std::max(change_z, 0.0) : 0.0;
@@ -95,7 +104,7 @@ double dropBeyondNoise(double value, const FigureReference& ref, double change_z
 }
 
 double qualityChangePart(const QualityFigures& q, const QualityReferences& ref, double change_z,
-                         double glare_saturated_share) {
+                         double glare_saturated_share, double blur_min_variance) {
   double part = 0.0;
   if (ref.entropy.available() && ref.entropy.mean > 0.0) {
     part += std::min(1.0, dropBeyondNoise(q.entropy, ref.entropy, change_z) / ref.entropy.mean);
@@ -111,6 +120,7 @@ double qualityChangePart(const QualityFigures& q, const QualityReferences& ref, 
   }
   if (q.frozen) part += 1.0;
   part += glareCue(q.saturated_share, glare_saturated_share);
+  part += blurCue(q.blur, blur_min_variance);
   return part;
 }
 
@@ -156,7 +166,8 @@ ScoreParts ReliabilityWeights::update(const std::string& sensor_id, const Reliab
   ref.degeneracy = referenceOf(h.degeneracy);
   p.quality = in.invalid ? 0.0
                          : qualityChangePart(in.quality, ref, options_.change_z,
-                                             options_.glare_saturated_share);
+                                             options_.glare_saturated_share,
+                                             options_.blur_min_variance);
   p.failure = (in.invalid || in.gated || in.timeout || in.quality.dropout_count > 0) ? 1.0 : 0.0;
   p.extra = std::max(0.0, finiteOr(in.extra_penalty, 0.0));
   p.raw = finiteOr(options_.mahalanobis_gain, 0.0) * p.mahalanobis +

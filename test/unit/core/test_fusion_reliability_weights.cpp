@@ -157,6 +157,53 @@ TEST(FusionReliabilityWeights, GlareCueFromSaturatedShare) {
   EXPECT_NE(o.validate(), "");
 }
 
+TEST(FusionReliabilityWeights, BlurCueFromSharpness) {
+  // The fusion's default threshold is the visual front-end's blur threshold.
+  EXPECT_DOUBLE_EQ(kDefaultBlurMinVariance, visual::kMinBlurVariance);
+  EXPECT_DOUBLE_EQ(ReliabilityOptions().blur_min_variance, visual::kMinBlurVariance);
+  EXPECT_DOUBLE_EQ(blurCue(-1.0, 30.0), 0.0);    // n/a (LiDAR, a dropped frame)
+  EXPECT_DOUBLE_EQ(blurCue(kNaN, 30.0), 0.0);
+  EXPECT_DOUBLE_EQ(blurCue(115.0, 30.0), 0.0);   // the corridor's plainest clean view
+  EXPECT_DOUBLE_EQ(blurCue(30.0, 30.0), 0.0);    // at the threshold
+  EXPECT_NEAR(blurCue(24.0, 30.0), 0.4, 1e-12);  // (30 - 24) / 15
+  EXPECT_DOUBLE_EQ(blurCue(15.0, 30.0), 1.0);    // half the threshold
+  EXPECT_DOUBLE_EQ(blurCue(2.0, 30.0), 1.0);     // an outdoor view under the 4 px blur
+  EXPECT_DOUBLE_EQ(blurCue(0.0, 30.0), 1.0);
+  EXPECT_DOUBLE_EQ(blurCue(2.0, 0.0), 0.0);      // no threshold: no cue
+  QualityFigures q;
+  q.blur = 27.0;
+  const QualityReferences none;
+  EXPECT_NEAR(qualityChangePart(q, none, 2.0), 0.2, 1e-12);  // absolute: needs no reference
+  EXPECT_DOUBLE_EQ(qualityChangePart(q, none, 2.0, kDefaultGlareSaturatedShare, 20.0), 0.0);
+  q.saturated_share = 0.27;  // glare and blur add up
+  EXPECT_NEAR(qualityChangePart(q, none, 2.0), 0.8 + 0.2, 1e-12);
+
+  // Through the weights: a blurred camera loses weight against a LiDAR at the same
+  // (consistent) innovations, as much as a camera in glare.
+  ReliabilityWeights rw;
+  ReliabilityInput cam = innovation(6.0);
+  cam.quality.blur = 2.0;
+  ReliabilityInput lidar = innovation(6.0);
+  ScoreParts p;
+  for (int k = 0; k < 5; ++k) {
+    p = rw.update("cam", cam);
+    rw.update("lidar", lidar);
+  }
+  EXPECT_DOUBLE_EQ(p.quality, 1.0);
+  EXPECT_NEAR(rw.weight("cam"), 2.0 * std::exp(-1.0) / (1.0 + std::exp(-1.0)), 1e-12);
+  ReliabilityOptions o;
+  o.blur_min_variance = 1.0;
+  ReliabilityWeights tolerant(o);
+  EXPECT_DOUBLE_EQ(tolerant.update("cam", cam).quality, 0.0);
+  EXPECT_EQ(o.validate(), "");
+  o.blur_min_variance = 0.0;
+  EXPECT_NE(o.validate(), "");
+  o.blur_min_variance = kNaN;
+  EXPECT_NE(o.validate(), "");
+  o.blur_min_variance = std::numeric_limits<double>::infinity();
+  EXPECT_NE(o.validate(), "");
+}
+
 TEST(FusionReliabilityWeights, SoftmaxRescaledToSensorCount) {
   const std::vector<double> equal = softmaxWeights({2.0, 2.0, 2.0}, 1.0, 0.01);
   for (double w : equal) EXPECT_DOUBLE_EQ(w, 1.0);  // equal scores: exactly 1

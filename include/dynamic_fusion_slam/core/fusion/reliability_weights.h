@@ -15,16 +15,21 @@
  *   expectation, M = min(max(0, d^2 / dof - 1), kMaxMahalanobisPart): a consistent sensor
  *   scores ~0 (mean 2 f_6(6) = 0.224 for dof = 6), a sensor whose innovations are 3 sigma per component
  *   scores 8. No innovation this step (NaN, negative, dof < 1): M = 0.
- * - **Quality-change part Q** in [0, 5], from QualityFigures, each cue in [0, 1], summed.
+ * - **Quality-change part Q** in [0, 6], from QualityFigures, each cue in [0, 1], summed.
  *   Three change cues, each against the sensor's own reference (mean mu and sample standard
  *   deviation sd of its previous K available figures) and counted only beyond its noise,
  *   z = change_z standard deviations (default 2):
  *   entropy drop max(0, mu_H - H - z sd_H) / mu_H; inlier-ratio drop max(0, mu_r - r - z sd_r);
- *   degeneracy rise max(0, D - mu_D - z sd_D) (D clamped to [0, 1]). Two absolute cues:
+ *   degeneracy rise max(0, D - mu_D - z sd_D) (D clamped to [0, 1]). Three absolute cues:
  *   frozen flag (1 when the input repeats); glare from the saturated-pixel share s with the
  *   threshold s_max = ReliabilityOptions::glare_saturated_share:
  *   min(1, max(0, (s - s_max) / s_max)), i.e. 0 up to the threshold and 1 from twice it (the
- *   simulator's glare of strength 0.8 saturates 21-30 %: cue 0.4-1).
+ *   simulator's glare of strength 0.8 saturates 21-30 %: cue 0.4-1); blur from the image's
+ *   sharpness b (variance of the Laplacian) with the threshold
+ *   b_min = ReliabilityOptions::blur_min_variance: min(1, max(0, (b_min - b) / (b_min / 2))),
+ *   0 from the threshold up and 1 from half of it down (the simulator's blur of 4 px takes
+ *   an outdoor view from ~1000 to ~2: cue 1; clean views of the three scenarios stay above
+ *   110; a dark frame, whose Laplacian shrinks with its contrast, counts too).
  *   The references follow the sensor, so Q flags *changes*; a lasting degradation is caught
  *   by M and the failure flags. Degeneracy is a change cue, not a level: a front-end widens
  *   its covariance along a degenerate direction itself, so a LiDAR in a corridor (degeneracy
@@ -78,6 +83,10 @@ constexpr double kMaxMahalanobisPart = 25.0;
 /// keeps them equal; the fusion core does not include the OpenCV-based visual headers).
 constexpr double kDefaultGlareSaturatedShare = 0.15;
 
+/// Default blur threshold of the Q cue: the same value as visual::kMinBlurVariance (a test keeps
+/// them equal).
+constexpr double kDefaultBlurMinVariance = 30.0;
+
 /// Options of ReliabilityWeights (the weights tab of cfg/Fusion.cfg).
 struct ReliabilityOptions {
   bool enabled = true;
@@ -93,6 +102,9 @@ struct ReliabilityOptions {
   /// Saturated-pixel share from which the glare cue of Q rises (not in the cfg); the visual
   /// front-end's glare threshold visual::kMaxSaturatedShare. (0, 1].
   double glare_saturated_share = kDefaultGlareSaturatedShare;
+  /// Sharpness (variance of the Laplacian) below which the blur cue of Q rises (not in the cfg);
+  /// the visual front-end's blur threshold visual::kMinBlurVariance. > 0.
+  double blur_min_variance = kDefaultBlurMinVariance;
 
   static ReliabilityOptions from(const AdaptiveFusionOptions& o);
   std::string validate() const;  ///< empty when valid
@@ -141,13 +153,17 @@ struct QualityReferences {
 /// max(0, mean - value - z sd); 0 when the value (negative / NaN) or the reference is missing.
 double dropBeyondNoise(double value, const FigureReference& ref, double change_z);
 
-/// Q from the current figures, their references, the dead zone @p change_z and the glare
-/// threshold (see the file comment; <= 0 or NaN: no glare cue).
+/// Q from the current figures, their references, the dead zone @p change_z and the glare and
+/// blur thresholds (see the file comment; <= 0 or NaN: no such cue).
 double qualityChangePart(const QualityFigures& q, const QualityReferences& ref, double change_z,
-                         double glare_saturated_share = kDefaultGlareSaturatedShare);
+                         double glare_saturated_share = kDefaultGlareSaturatedShare,
+                         double blur_min_variance = kDefaultBlurMinVariance);
 
 /// The glare cue of Q in [0, 1] (0 when the share is not available).
 double glareCue(double saturated_share, double glare_saturated_share);
+
+/// The blur cue of Q in [0, 1] (0 when the sharpness is not available).
+double blurCue(double blur, double blur_min_variance);
 
 /// Largest score used by softmaxWeights (NaN / +inf scores are replaced by it, -inf by 0).
 constexpr double kMaxScore = 1e6;
