@@ -384,10 +384,16 @@ std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
     std::vector<double*> blocks;
     for (const BlockRef& r : refs) blocks.push_back(blockOf(r));
     P->losses.push_back(f->unweighted() ? nullptr : lossFor(f->dim, w));
-    double key;
+    double key = 0.0;
     Pose3 pose;
     Mat6 cov;
+    // The relative cost from the anchor's block; when it cannot be made the factor stays as it
+    // is in the solve, its anchor counted as exact (it was made from the same z_cov: not seen).
+    std::unique_ptr<ceres::CostFunction> relative;
     if (anchor_blocks && f->type == Factor::Type::Anchored && historyAt(f->ta, &key, &pose, &cov)) {
+      relative.reset(makeRelativePoseFactor(f->z, f->z_cov));
+    }
+    if (relative) {
       auto it = P->anchors.find(key);
       if (it == P->anchors.end()) {
         NavState s;
@@ -402,8 +408,7 @@ std::unique_ptr<SlidingWindowGraph::Problem> SlidingWindowGraph::build(
             sqrtInformation(prior), Eigen::VectorXd::Zero(kNodeTangent), std::vector<NodeBlock>{it->second}));
         P->problem->AddResidualBlock(P->costs.back().get(), nullptr, it->second.data());
       }
-      P->costs.emplace_back(makeRelativePoseFactor(f->z, f->z_cov));
-      if (!P->costs.back()) continue;
+      P->costs.push_back(std::move(relative));
       P->problem->AddResidualBlock(P->costs.back().get(), P->losses.back().get(), it->second.data(),
                                    blocks[0]);
       continue;

@@ -18,6 +18,32 @@ ReliabilityInput innovation(double d2) {
   in.dof = 6;
   return in;
 }
+
+/// Five steps of a camera with @p cam's figures beside a LiDAR with the same consistent
+/// innovations; the camera's score parts after the last.
+ScoreParts cameraBesideLidar(ReliabilityWeights* rw, const ReliabilityInput& cam) {
+  const ReliabilityInput lidar = innovation(6.0);
+  ScoreParts p;
+  for (int k = 0; k < 5; ++k) {
+    p = rw->update("cam", cam);
+    rw->update("lidar", lidar);
+  }
+  return p;
+}
+
+/// A cue's threshold option @p field: at @p tolerant (valid) @p cam's figures no longer count;
+/// 0 and NaN are refused.
+void expectThresholdOption(double ReliabilityOptions::*field, double tolerant, const ReliabilityInput& cam) {
+  ReliabilityOptions o;
+  o.*field = tolerant;
+  ReliabilityWeights rw(o);
+  EXPECT_DOUBLE_EQ(rw.update("cam", cam).quality, 0.0);
+  EXPECT_EQ(o.validate(), "");
+  o.*field = 0.0;
+  EXPECT_NE(o.validate(), "");
+  o.*field = kNaN;
+  EXPECT_NE(o.validate(), "");
+}
 }  // namespace
 
 TEST(FusionReliabilityWeights, MahalanobisPartNormalisedByDof) {
@@ -135,26 +161,13 @@ TEST(FusionReliabilityWeights, GlareCueFromSaturatedShare) {
   ReliabilityWeights rw;
   ReliabilityInput cam = innovation(6.0);
   cam.quality.saturated_share = 0.30;
-  ReliabilityInput lidar = innovation(6.0);
-  ScoreParts p;
-  for (int k = 0; k < 5; ++k) {
-    p = rw.update("cam", cam);
-    rw.update("lidar", lidar);
-  }
+  const ScoreParts p = cameraBesideLidar(&rw, cam);
   EXPECT_DOUBLE_EQ(p.quality, 1.0);
   EXPECT_DOUBLE_EQ(p.failure, 0.0);
   // S_cam = 1, S_lidar = 0: w = 2 e^-1 / (1 + e^-1) = 0.54 and 2 / (1 + e^-1) = 1.46.
   EXPECT_NEAR(rw.weight("cam"), 2.0 * std::exp(-1.0) / (1.0 + std::exp(-1.0)), 1e-12);
   EXPECT_NEAR(rw.weight("lidar"), 2.0 / (1.0 + std::exp(-1.0)), 1e-12);
-  ReliabilityOptions o;
-  o.glare_saturated_share = 0.5;
-  ReliabilityWeights tolerant(o);
-  EXPECT_DOUBLE_EQ(tolerant.update("cam", cam).quality, 0.0);
-  EXPECT_EQ(o.validate(), "");
-  o.glare_saturated_share = 0.0;
-  EXPECT_NE(o.validate(), "");
-  o.glare_saturated_share = kNaN;
-  EXPECT_NE(o.validate(), "");
+  expectThresholdOption(&ReliabilityOptions::glare_saturated_share, 0.5, cam);
 }
 
 TEST(FusionReliabilityWeights, BlurCueFromSharpness) {
@@ -183,23 +196,10 @@ TEST(FusionReliabilityWeights, BlurCueFromSharpness) {
   ReliabilityWeights rw;
   ReliabilityInput cam = innovation(6.0);
   cam.quality.blur = 2.0;
-  ReliabilityInput lidar = innovation(6.0);
-  ScoreParts p;
-  for (int k = 0; k < 5; ++k) {
-    p = rw.update("cam", cam);
-    rw.update("lidar", lidar);
-  }
-  EXPECT_DOUBLE_EQ(p.quality, 1.0);
+  EXPECT_DOUBLE_EQ(cameraBesideLidar(&rw, cam).quality, 1.0);
   EXPECT_NEAR(rw.weight("cam"), 2.0 * std::exp(-1.0) / (1.0 + std::exp(-1.0)), 1e-12);
+  expectThresholdOption(&ReliabilityOptions::blur_min_variance, 1.0, cam);
   ReliabilityOptions o;
-  o.blur_min_variance = 1.0;
-  ReliabilityWeights tolerant(o);
-  EXPECT_DOUBLE_EQ(tolerant.update("cam", cam).quality, 0.0);
-  EXPECT_EQ(o.validate(), "");
-  o.blur_min_variance = 0.0;
-  EXPECT_NE(o.validate(), "");
-  o.blur_min_variance = kNaN;
-  EXPECT_NE(o.validate(), "");
   o.blur_min_variance = std::numeric_limits<double>::infinity();
   EXPECT_NE(o.validate(), "");
 }
