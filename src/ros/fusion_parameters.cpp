@@ -66,6 +66,8 @@ core::AdaptiveFusionOptions adaptiveFromConfig(const dynamic_fusion_slam::Fusion
   o.score_entropy_gain = c.score_entropy_gain;
   o.score_failure_gain = c.score_failure_gain;
   o.score_change_z = c.score_change_z;
+  o.score_glare_saturated_share = c.score_glare_saturated_share;
+  o.score_blur_min_variance = c.score_blur_min_variance;
   o.min_weight = c.min_weight;
   o.enable_innovation_gate = c.enable_innovation_gate;
   o.gamma = c.gamma;

@@ -79,6 +79,8 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"score_mahalanobis_gain", &a.score_mahalanobis_gain},
       {"score_entropy_gain", &a.score_entropy_gain}, {"score_failure_gain", &a.score_failure_gain},
       {"score_change_z", &a.score_change_z},
+      {"score_glare_saturated_share", &a.score_glare_saturated_share},
+      {"score_blur_min_variance", &a.score_blur_min_variance},
       {"gamma", &a.gamma}, {"lambda_robust", &a.lambda_robust}, {"tau", &a.tau},
       {"mi_penalty", &a.mi_penalty}, {"mi_significance_z", &a.mi_significance_z},
       {"kappa", &a.kappa}, {"c0", &a.c0},

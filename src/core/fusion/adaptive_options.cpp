@@ -20,6 +20,8 @@ void forEachRange(O& o, FD fd, FI fi) {
   fd("score_entropy_gain", o.score_entropy_gain, 0.0, 10.0);
   fd("score_failure_gain", o.score_failure_gain, 0.0, 50.0);
   fd("score_change_z", o.score_change_z, 0.0, 10.0);
+  fd("score_glare_saturated_share", o.score_glare_saturated_share, 0.01, 1.0);
+  fd("score_blur_min_variance", o.score_blur_min_variance, 0.1, 10000.0);
   fd("min_weight", o.min_weight, 0.0, 1.0);
   fd("gamma", o.gamma, 0.5, 20.0);
   fd("gamma_min", o.gamma_min, 0.5, 20.0);

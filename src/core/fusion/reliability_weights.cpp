@@ -50,6 +50,8 @@ ReliabilityOptions ReliabilityOptions::from(const AdaptiveFusionOptions& o) {
   r.entropy_gain = o.score_entropy_gain;
   r.failure_gain = o.score_failure_gain;
   r.change_z = o.score_change_z;
+  r.glare_saturated_share = o.score_glare_saturated_share;
+  r.blur_min_variance = o.score_blur_min_variance;
   r.min_weight = o.min_weight;
   return r;
 }

@@ -60,6 +60,8 @@ std::map<std::string, double AdaptiveFusionOptions::*> doubles() {
           {"score_mahalanobis_gain", &O::score_mahalanobis_gain},
           {"score_entropy_gain", &O::score_entropy_gain},
           {"score_failure_gain", &O::score_failure_gain}, {"score_change_z", &O::score_change_z},
+          {"score_glare_saturated_share", &O::score_glare_saturated_share},
+          {"score_blur_min_variance", &O::score_blur_min_variance},
           {"min_weight", &O::min_weight},
           {"gamma", &O::gamma}, {"gamma_min", &O::gamma_min}, {"gamma_max", &O::gamma_max},
           {"lambda_robust", &O::lambda_robust}, {"ut_alpha", &O::ut_alpha},

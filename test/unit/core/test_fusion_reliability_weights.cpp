@@ -142,6 +142,11 @@ TEST(FusionReliabilityWeights, GlareCueFromSaturatedShare) {
   // The fusion's default threshold is the visual front-end's glare threshold.
   EXPECT_DOUBLE_EQ(kDefaultGlareSaturatedShare, visual::kMaxSaturatedShare);
   EXPECT_DOUBLE_EQ(ReliabilityOptions().glare_saturated_share, visual::kMaxSaturatedShare);
+  // ... and the cfg's default (score_glare_saturated_share), which from() carries over.
+  AdaptiveFusionOptions cfg;
+  EXPECT_DOUBLE_EQ(ReliabilityOptions::from(cfg).glare_saturated_share, kDefaultGlareSaturatedShare);
+  cfg.score_glare_saturated_share = 0.4;
+  EXPECT_DOUBLE_EQ(ReliabilityOptions::from(cfg).glare_saturated_share, 0.4);
   EXPECT_DOUBLE_EQ(glareCue(-1.0, 0.15), 0.0);   // n/a (LiDAR, old logs)
   EXPECT_DOUBLE_EQ(glareCue(kNaN, 0.15), 0.0);
   EXPECT_DOUBLE_EQ(glareCue(0.03, 0.15), 0.0);   // a clean indoor frame (lamps)
@@ -174,6 +179,10 @@ TEST(FusionReliabilityWeights, BlurCueFromSharpness) {
   // The fusion's default threshold is the visual front-end's blur threshold.
   EXPECT_DOUBLE_EQ(kDefaultBlurMinVariance, visual::kMinBlurVariance);
   EXPECT_DOUBLE_EQ(ReliabilityOptions().blur_min_variance, visual::kMinBlurVariance);
+  AdaptiveFusionOptions cfg;  // score_blur_min_variance
+  EXPECT_DOUBLE_EQ(ReliabilityOptions::from(cfg).blur_min_variance, kDefaultBlurMinVariance);
+  cfg.score_blur_min_variance = 50.0;
+  EXPECT_DOUBLE_EQ(ReliabilityOptions::from(cfg).blur_min_variance, 50.0);
   EXPECT_DOUBLE_EQ(blurCue(-1.0, 30.0), 0.0);    // n/a (LiDAR, a dropped frame)
   EXPECT_DOUBLE_EQ(blurCue(kNaN, 30.0), 0.0);
   EXPECT_DOUBLE_EQ(blurCue(115.0, 30.0), 0.0);   // the corridor's plainest clean view

@@ -28,6 +28,8 @@ struct AdaptiveFusionOptions {
   double score_entropy_gain = 1.0;      ///< g_e [0, 10]
   double score_failure_gain = 5.0;      ///< g_f [0, 50]
   double score_change_z = 2.0;          ///< dead zone of Q's change cues [standard deviations] [0, 10]
+  double score_glare_saturated_share = 0.15;  ///< Q's glare cue threshold [0.01, 1]
+  double score_blur_min_variance = 30.0;      ///< Q's blur cue threshold [0.1, 10000]
   double min_weight = 0.01;             ///< lower bound on a weight [0, 1]
 
   // --- innovation gate (Eq. 3) -----------------------------------------------------------

@@ -99,11 +99,12 @@ struct ReliabilityOptions {
   double change_z = 2.0;
   double min_weight = 0.01;
   double max_weight = std::numeric_limits<double>::infinity();  ///< cap (not in the cfg)
-  /// Saturated-pixel share from which the glare cue of Q rises (not in the cfg); the visual
-  /// front-end's glare threshold visual::kMaxSaturatedShare. (0, 1].
+  /// Saturated-pixel share from which the glare cue of Q rises (cfg score_glare_saturated_share);
+  /// by default the visual front-end's glare threshold visual::kMaxSaturatedShare. (0, 1].
   double glare_saturated_share = kDefaultGlareSaturatedShare;
-  /// Sharpness (variance of the Laplacian) below which the blur cue of Q rises (not in the cfg);
-  /// the visual front-end's blur threshold visual::kMinBlurVariance. > 0.
+  /// Sharpness (variance of the Laplacian) below which the blur cue of Q rises (cfg
+  /// score_blur_min_variance); by default the visual front-end's blur threshold
+  /// visual::kMinBlurVariance. > 0.
   double blur_min_variance = kDefaultBlurMinVariance;
 
   static ReliabilityOptions from(const AdaptiveFusionOptions& o);
