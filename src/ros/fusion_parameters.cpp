@@ -90,6 +90,12 @@ core::AdaptiveFusionOptions adaptiveFromConfig(const dynamic_fusion_slam::Fusion
   o.c0 = c.c0;
   o.complexity_window = c.complexity_window;
   o.max_inflation = c.max_inflation;
+  o.complexity_weight_feature = c.complexity_weight_feature;
+  o.complexity_weight_motion = c.complexity_weight_motion;
+  o.complexity_weight_illumination = c.complexity_weight_illumination;
+  o.complexity_weight_geometry = c.complexity_weight_geometry;
+  o.complexity_feature_reference = c.complexity_feature_reference;
+  o.complexity_illumination_std = c.complexity_illumination_std;
   o.enable_health = c.enable_health;
   o.lambda_1 = c.lambda_1;
   o.lambda_2 = c.lambda_2;
@@ -103,6 +109,8 @@ core::AdaptiveFusionOptions adaptiveFromConfig(const dynamic_fusion_slam::Fusion
   o.degraded_inflation = c.degraded_inflation;
   o.conservative_velocity_decay = c.conservative_velocity_decay;
   o.reanchor_sigma = c.reanchor_sigma;
+  o.degeneracy_threshold = c.degeneracy_threshold;
+  o.conservative_exit_frames = c.conservative_exit_frames;
   o.window_size = c.window_size;
   o.solver_time_budget = c.solver_time_budget;
   o.max_iterations = c.max_iterations;

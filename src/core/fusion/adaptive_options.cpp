@@ -38,6 +38,12 @@ void forEachRange(O& o, FD fd, FI fi) {
   fd("c0", o.c0, 0.0, 1.0);
   fi("complexity_window", o.complexity_window, 1, 500);
   fd("max_inflation", o.max_inflation, 1.0, 100.0);
+  fd("complexity_weight_feature", o.complexity_weight_feature, 0.0, 1.0);
+  fd("complexity_weight_motion", o.complexity_weight_motion, 0.0, 1.0);
+  fd("complexity_weight_illumination", o.complexity_weight_illumination, 0.0, 1.0);
+  fd("complexity_weight_geometry", o.complexity_weight_geometry, 0.0, 1.0);
+  fd("complexity_feature_reference", o.complexity_feature_reference, 1.0, 10000.0);
+  fd("complexity_illumination_std", o.complexity_illumination_std, 1.0, 255.0);
   fd("lambda_1", o.lambda_1, 0.0, 100.0);
   fd("lambda_2", o.lambda_2, 0.0, 100.0);
   fd("lambda_3", o.lambda_3, 0.0, 100.0);
@@ -49,6 +55,8 @@ void forEachRange(O& o, FD fd, FI fi) {
   fd("degraded_inflation", o.degraded_inflation, 1.0, 1000.0);
   fd("conservative_velocity_decay", o.conservative_velocity_decay, 0.0, 5.0);
   fd("reanchor_sigma", o.reanchor_sigma, 0.5, 20.0);
+  fd("degeneracy_threshold", o.degeneracy_threshold, 0.0, 1.0);
+  fi("conservative_exit_frames", o.conservative_exit_frames, 1, 100);
   fi("window_size", o.window_size, 2, 100);
   fd("solver_time_budget", o.solver_time_budget, 0.001, 1.0);
   fi("max_iterations", o.max_iterations, 1, 200);
@@ -80,6 +88,7 @@ std::string AdaptiveFusionOptions::validate() const {
       });
   if (gamma_min > gamma_max) add("gamma_min > gamma_max");
   if (degraded_threshold > failed_threshold) add("degraded_threshold > failed_threshold");
+  if (!complexityWeightsSet()) add("every complexity cue weight is 0");
   return why.str();
 }
 
@@ -101,6 +110,12 @@ AdaptiveFusionOptions AdaptiveFusionOptions::clamped() const {
       [](const char*, int& v, int lo, int hi) { v = std::min(std::max(v, lo), hi); });
   out.gamma_max = std::max(out.gamma_max, out.gamma_min);
   out.failed_threshold = std::max(out.failed_threshold, out.degraded_threshold);
+  if (!out.complexityWeightsSet()) {
+    out.complexity_weight_feature = defaults.complexity_weight_feature;
+    out.complexity_weight_motion = defaults.complexity_weight_motion;
+    out.complexity_weight_illumination = defaults.complexity_weight_illumination;
+    out.complexity_weight_geometry = defaults.complexity_weight_geometry;
+  }
   return out;
 }
 
@@ -116,6 +131,11 @@ AdaptiveFusionOptions AdaptiveFusionOptions::staticFusion() const {
   out.enable_health = false;
   out.enable_fault_tolerance = false;
   return out;
+}
+
+bool AdaptiveFusionOptions::complexityWeightsSet() const {
+  return complexity_weight_feature + complexity_weight_motion + complexity_weight_illumination +
+             complexity_weight_geometry > 0.0;
 }
 
 bool AdaptiveFusionOptions::anyAdaptive() const {

@@ -20,6 +20,12 @@ ComplexityOptions ComplexityOptions::from(const AdaptiveFusionOptions& o) {
   c.c0 = o.c0;
   c.window = o.complexity_window;
   c.max_inflation = o.max_inflation;
+  c.feature_reference = o.complexity_feature_reference;
+  c.illumination_std_full = o.complexity_illumination_std;
+  c.weight_feature = o.complexity_weight_feature;
+  c.weight_motion = o.complexity_weight_motion;
+  c.weight_illumination = o.complexity_weight_illumination;
+  c.weight_geometry = o.complexity_weight_geometry;
   return c;
 }
 

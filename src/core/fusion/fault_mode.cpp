@@ -18,6 +18,8 @@ FaultModeOptions FaultModeOptions::from(const AdaptiveFusionOptions& o) {
   f.degraded_inflation = o.degraded_inflation;
   f.velocity_decay = o.conservative_velocity_decay;
   f.reanchor_sigma = o.reanchor_sigma;
+  f.degeneracy_threshold = o.degeneracy_threshold;
+  f.conservative_exit_frames = o.conservative_exit_frames;
   return f;
 }
 

@@ -52,7 +52,8 @@ std::map<std::string, int AdaptiveFusionOptions::*> ints() {
           {"health_window", &AdaptiveFusionOptions::health_window},
           {"recovery_frames", &AdaptiveFusionOptions::recovery_frames},
           {"window_size", &AdaptiveFusionOptions::window_size},
-          {"max_iterations", &AdaptiveFusionOptions::max_iterations}};
+          {"max_iterations", &AdaptiveFusionOptions::max_iterations},
+          {"conservative_exit_frames", &AdaptiveFusionOptions::conservative_exit_frames}};
 }
 std::map<std::string, double AdaptiveFusionOptions::*> doubles() {
   using O = AdaptiveFusionOptions;
@@ -74,7 +75,13 @@ std::map<std::string, double AdaptiveFusionOptions::*> doubles() {
           {"failed_threshold", &O::failed_threshold}, {"sensor_timeout", &O::sensor_timeout},
           {"degraded_inflation", &O::degraded_inflation},
           {"conservative_velocity_decay", &O::conservative_velocity_decay},
-          {"reanchor_sigma", &O::reanchor_sigma},
+          {"reanchor_sigma", &O::reanchor_sigma}, {"degeneracy_threshold", &O::degeneracy_threshold},
+          {"complexity_weight_feature", &O::complexity_weight_feature},
+          {"complexity_weight_motion", &O::complexity_weight_motion},
+          {"complexity_weight_illumination", &O::complexity_weight_illumination},
+          {"complexity_weight_geometry", &O::complexity_weight_geometry},
+          {"complexity_feature_reference", &O::complexity_feature_reference},
+          {"complexity_illumination_std", &O::complexity_illumination_std},
           {"solver_time_budget", &O::solver_time_budget}};
 }
 
@@ -160,6 +167,18 @@ TEST(FusionAdaptiveOptions, CrossChecksAndClamping) {
   EXPECT_DOUBLE_EQ(c.alpha, 1.0);  // inf is not finite -> default
   EXPECT_EQ(c.window_k, 1);
   EXPECT_DOUBLE_EQ(c.failed_threshold, 6.0);
+
+  // Eq. 7's cue weights are normalised by their sum: all 0 is refused, and clamped() puts them
+  // back at their defaults.
+  o = AdaptiveFusionOptions();
+  o.complexity_weight_feature = o.complexity_weight_motion = 0.0;
+  o.complexity_weight_illumination = o.complexity_weight_geometry = 0.0;
+  EXPECT_NE(o.validate().find("every complexity cue weight is 0"), std::string::npos);
+  const AdaptiveFusionOptions w = o.clamped();
+  EXPECT_EQ(w.validate(), "");
+  EXPECT_DOUBLE_EQ(w.complexity_weight_geometry, AdaptiveFusionOptions().complexity_weight_geometry);
+  o.complexity_weight_geometry = 0.1;  // one is enough
+  EXPECT_EQ(o.validate(), "");
 }
 
 TEST(FusionAdaptiveOptions, StaticFusionSwitchesEverythingOff) {

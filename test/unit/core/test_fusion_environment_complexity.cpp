@@ -105,3 +105,29 @@ TEST(FusionEnvironmentComplexity, NothingAvailableBadInputAndDisabled) {
   bad.weight_feature = bad.weight_motion = bad.weight_illumination = bad.weight_geometry = 0.0;
   EXPECT_NE(bad.validate(), "");
 }
+
+TEST(FusionEnvironmentComplexity, CueWeightsAndNormalisationsFromFusionCfg) {
+  AdaptiveFusionOptions a;
+  const ComplexityOptions def = ComplexityOptions::from(a);  // the cfg's defaults are the struct's
+  EXPECT_DOUBLE_EQ(def.weight_feature, ComplexityOptions().weight_feature);
+  EXPECT_DOUBLE_EQ(def.weight_geometry, ComplexityOptions().weight_geometry);
+  EXPECT_DOUBLE_EQ(def.feature_reference, ComplexityOptions().feature_reference);
+  EXPECT_DOUBLE_EQ(def.illumination_std_full, ComplexityOptions().illumination_std_full);
+  a.complexity_weight_feature = 1.0;
+  a.complexity_weight_motion = a.complexity_weight_illumination = a.complexity_weight_geometry = 0.0;
+  a.complexity_feature_reference = 300.0;
+  a.complexity_illumination_std = 16.0;
+  const ComplexityOptions o = ComplexityOptions::from(a);
+  EXPECT_EQ(o.validate(), "");
+  EXPECT_DOUBLE_EQ(o.weight_feature, 1.0);
+  EXPECT_DOUBLE_EQ(o.weight_motion, 0.0);
+  EXPECT_DOUBLE_EQ(o.feature_reference, 300.0);
+  EXPECT_DOUBLE_EQ(o.illumination_std_full, 16.0);
+  // The feature cue alone: a frame with 40% coverage gives C = 0.6 whatever the other cues.
+  EnvironmentComplexity ec(o);
+  QualityFigures q;
+  q.coverage = 0.4;
+  q.illumination_mean = 20.0;
+  ec.add(q);
+  EXPECT_NEAR(ec.evaluate().complexity, 0.6, 1e-12);
+}

@@ -220,8 +220,14 @@ TEST(FusionFaultMode, ModeTrackerFlagsTheReanchoringStep) {
 TEST(FusionFaultMode, OptionsFromFusionCfg) {
   AdaptiveFusionOptions a;
   a.reanchor_sigma = 2.0;
+  EXPECT_DOUBLE_EQ(FaultModeOptions::from(a).degeneracy_threshold, FaultModeOptions().degeneracy_threshold);
+  EXPECT_EQ(FaultModeOptions::from(a).conservative_exit_frames, FaultModeOptions().conservative_exit_frames);
+  a.degeneracy_threshold = 0.8;
+  a.conservative_exit_frames = 4;
   const FaultModeOptions f = FaultModeOptions::from(a);
   EXPECT_DOUBLE_EQ(f.reanchor_sigma, 2.0);
+  EXPECT_DOUBLE_EQ(f.degeneracy_threshold, 0.8);
+  EXPECT_EQ(f.conservative_exit_frames, 4);
   EXPECT_DOUBLE_EQ(f.velocity_decay, 0.2);
   EXPECT_EQ(f.validate(), "");
   FaultModeOptions bad = f;

@@ -62,6 +62,14 @@ struct AdaptiveFusionOptions {
   double c0 = 0.5;             ///< [0, 1]
   int complexity_window = 20;  ///< frames [1, 500]
   double max_inflation = 4.0;  ///< covariance scale at beta = 1 [1, 100]
+  /// C_t's cue weights (feature density, motion saliency, illumination variance, geometric
+  /// structure) [0, 1] each, normalised by their sum (not all 0).
+  double complexity_weight_feature = 0.25;
+  double complexity_weight_motion = 0.25;
+  double complexity_weight_illumination = 0.25;
+  double complexity_weight_geometry = 0.25;
+  double complexity_feature_reference = 150.0;  ///< features for c_f = 0 without coverage [1, 10000]
+  double complexity_illumination_std = 32.0;    ///< grey-level std giving c_i = 1 [1, 255]
 
   // --- health (Eq. 8) --------------------------------------------------------------------
   bool enable_health = true;
@@ -79,6 +87,8 @@ struct AdaptiveFusionOptions {
   double degraded_inflation = 4.0;           ///< [1, 1000]
   double conservative_velocity_decay = 0.2;  ///< [1/s] [0, 5]
   double reanchor_sigma = 3.0;               ///< [0.5, 20]
+  double degeneracy_threshold = 0.5;  ///< above: a sensor observes a subspace only [0, 1]
+  int conservative_exit_frames = 1;   ///< non-conservative decisions to leave Conservative [1, 100]
 
   // --- solver ----------------------------------------------------------------------------
   int window_size = 10;               ///< keyframes [2, 100]
@@ -87,13 +97,15 @@ struct AdaptiveFusionOptions {
 
   /**
    * Empty when valid, otherwise every problem found ("; "-separated): a value outside its cfg
-   * range or non-finite, gamma_min > gamma_max, degraded_threshold > failed_threshold.
+   * range or non-finite, gamma_min > gamma_max, degraded_threshold > failed_threshold, every
+   * complexity cue weight 0.
    */
   std::string validate() const;
 
   /// A copy with every value forced into its cfg range (NaN -> the default), gamma_max raised
-  /// to gamma_min and failed_threshold raised to degraded_threshold when they cross; what a
-  /// dynamic_reconfigure callback does before handing the options on. Always validates.
+  /// to gamma_min and failed_threshold raised to degraded_threshold when they cross, and the
+  /// complexity cue weights back at their defaults when all are 0; what a dynamic_reconfigure
+  /// callback does before handing the options on. Always validates.
   AdaptiveFusionOptions clamped() const;
 
   /**
@@ -107,6 +119,9 @@ struct AdaptiveFusionOptions {
 
   /// True when at least one adaptive mechanism is on.
   bool anyAdaptive() const;
+
+  /// True when the complexity cue weights sum to more than 0 (NaN: false).
+  bool complexityWeightsSet() const;
 };
 
 }  // namespace core

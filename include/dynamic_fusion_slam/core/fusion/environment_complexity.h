@@ -39,8 +39,9 @@
 namespace dynamic_fusion_slam {
 namespace core {
 
-/// Options of EnvironmentComplexity (the complexity tab of cfg/Fusion.cfg plus the cue
-/// normalisations and weights, which are not in the cfg).
+/// Options of EnvironmentComplexity (the complexity tab of cfg/Fusion.cfg; the cue weights and
+/// normalisations are its complexity_weight_*, complexity_feature_reference and
+/// complexity_illumination_std).
 struct ComplexityOptions {
   bool enabled = true;
   double kappa = 5.0;

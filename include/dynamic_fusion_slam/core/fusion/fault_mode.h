@@ -59,9 +59,9 @@ struct FaultModeOptions {
   double degraded_inflation = 4.0;   ///< covariance scale of a Degraded or Recovering sensor
   double velocity_decay = 0.2;       ///< [1/s]
   double reanchor_sigma = 3.0;       ///< [standard deviations]
-  double degeneracy_threshold = 0.5; ///< above: the sensor observes a subspace (not in the cfg)
-  /// Consecutive non-conservative decisions needed to leave Conservative (not in the cfg;
-  /// 1: leave at once, the health state machine's recovery_frames being the hysteresis).
+  double degeneracy_threshold = 0.5; ///< above: the sensor observes a subspace
+  /// Consecutive non-conservative decisions needed to leave Conservative (1: leave at once,
+  /// the health state machine's recovery_frames being the hysteresis).
   int conservative_exit_frames = 1;
 
   static FaultModeOptions from(const AdaptiveFusionOptions& o);
