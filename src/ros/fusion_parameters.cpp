@@ -69,11 +69,13 @@ core::AdaptiveFusionOptions adaptiveFromConfig(const dynamic_fusion_slam::Fusion
   o.score_glare_saturated_share = c.score_glare_saturated_share;
   o.score_blur_min_variance = c.score_blur_min_variance;
   o.min_weight = c.min_weight;
+  o.max_weight = c.max_weight;
   o.enable_innovation_gate = c.enable_innovation_gate;
   o.gamma = c.gamma;
   o.adapt_gamma = c.adapt_gamma;
   o.gamma_min = c.gamma_min;
   o.gamma_max = c.gamma_max;
+  o.gate_max_consecutive = c.gate_max_consecutive;
   o.enable_robust_loss = c.enable_robust_loss;
   o.lambda_robust = c.lambda_robust;
   o.enable_unscented = c.enable_unscented;

@@ -23,9 +23,11 @@ void forEachRange(O& o, FD fd, FI fi) {
   fd("score_glare_saturated_share", o.score_glare_saturated_share, 0.01, 1.0);
   fd("score_blur_min_variance", o.score_blur_min_variance, 0.1, 10000.0);
   fd("min_weight", o.min_weight, 0.0, 1.0);
+  fd("max_weight", o.max_weight, 1.0, 100.0);
   fd("gamma", o.gamma, 0.5, 20.0);
   fd("gamma_min", o.gamma_min, 0.5, 20.0);
   fd("gamma_max", o.gamma_max, 0.5, 50.0);
+  fi("gate_max_consecutive", o.gate_max_consecutive, 1, 100);
   fd("lambda_robust", o.lambda_robust, 0.0, 10.0);
   fd("ut_alpha", o.ut_alpha, 1e-3, 1.0);
   fd("ut_beta", o.ut_beta, 0.0, 4.0);

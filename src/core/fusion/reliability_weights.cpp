@@ -53,6 +53,7 @@ ReliabilityOptions ReliabilityOptions::from(const AdaptiveFusionOptions& o) {
   r.glare_saturated_share = o.score_glare_saturated_share;
   r.blur_min_variance = o.score_blur_min_variance;
   r.min_weight = o.min_weight;
+  r.max_weight = o.max_weight;
   return r;
 }
 

@@ -1,38 +1,19 @@
 #include "dynamic_fusion_slam/core/fusion/sensor_assessment.h"
 
 #include <cmath>
-#include <sstream>
 
 namespace dynamic_fusion_slam {
 namespace core {
-namespace {
 
-ReliabilityOptions reliabilityOptions(const AdaptiveFusionOptions& o, const AssessmentOptions& x) {
-  ReliabilityOptions r = ReliabilityOptions::from(o);
-  r.max_weight = x.max_weight;
-  return r;
-}
-
-}  // namespace
-
-std::string AssessmentOptions::validate() const {
-  std::ostringstream why;
-  if (!(max_weight >= 1.0)) why << "max_weight must be >= 1 (or inf); ";
-  if (max_consecutive_gated < 1) why << "max_consecutive_gated must be >= 1; ";
-  return why.str();
-}
-
-SensorAssessment::SensorAssessment(const AdaptiveFusionOptions& options,
-                                   const AssessmentOptions& extra)
+SensorAssessment::SensorAssessment(const AdaptiveFusionOptions& options)
     : options_(options),
-      extra_(extra),
-      reliability_(reliabilityOptions(options, extra)),
+      reliability_(ReliabilityOptions::from(options)),
       mutual_(MutualInformationOptions::from(options)),
       mode_tracker_(FaultModeOptions::from(options)) {}
 
 void SensorAssessment::setOptions(const AdaptiveFusionOptions& options) {
   options_ = options;
-  reliability_.setOptions(reliabilityOptions(options, extra_));
+  reliability_.setOptions(ReliabilityOptions::from(options));
   mutual_.setOptions(MutualInformationOptions::from(options));
   mode_tracker_.setOptions(FaultModeOptions::from(options));
   for (auto& kv : sensors_) {
@@ -87,7 +68,7 @@ AssessmentResult SensorAssessment::assess(const AssessmentInput& in, FusionMode 
       const SensorState st = s.health.state();
       const bool bypass = st == SensorState::Failed || st == SensorState::Recovering ||
                           mode == FusionMode::Conservative ||
-                          s.consecutive_gated >= extra_.max_consecutive_gated;
+                          s.consecutive_gated >= options_.gate_max_consecutive;
       if (bypass) {
         out.gate_bypassed = true;
       } else {

@@ -56,7 +56,7 @@ double sq(double x) { return x * x; }
 
 std::string SlidingWindowOptions::validate() const {
   std::ostringstream why;
-  why << adaptive.validate() << assessment.validate() << imu.validate();
+  why << adaptive.validate() << imu.validate();
   if (!(node_merge_tolerance > 0.0 && node_merge_tolerance < 0.05)) {
     why << "node_merge_tolerance must be in (0, 0.05) s; ";
   }
@@ -95,7 +95,7 @@ struct SlidingWindowEstimator::Impl {
   explicit Impl(const SlidingWindowOptions& o)
       : options(o),
         graph(graphOptions(o)),
-        assessment(o.adaptive, o.assessment),
+        assessment(o.adaptive),
         imu_filter(imuFilterOptions()),
         chains(o.effectiveChain()) {}
 

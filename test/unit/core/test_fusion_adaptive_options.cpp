@@ -53,7 +53,8 @@ std::map<std::string, int AdaptiveFusionOptions::*> ints() {
           {"recovery_frames", &AdaptiveFusionOptions::recovery_frames},
           {"window_size", &AdaptiveFusionOptions::window_size},
           {"max_iterations", &AdaptiveFusionOptions::max_iterations},
-          {"conservative_exit_frames", &AdaptiveFusionOptions::conservative_exit_frames}};
+          {"conservative_exit_frames", &AdaptiveFusionOptions::conservative_exit_frames},
+          {"gate_max_consecutive", &AdaptiveFusionOptions::gate_max_consecutive}};
 }
 std::map<std::string, double AdaptiveFusionOptions::*> doubles() {
   using O = AdaptiveFusionOptions;
@@ -63,7 +64,7 @@ std::map<std::string, double AdaptiveFusionOptions::*> doubles() {
           {"score_failure_gain", &O::score_failure_gain}, {"score_change_z", &O::score_change_z},
           {"score_glare_saturated_share", &O::score_glare_saturated_share},
           {"score_blur_min_variance", &O::score_blur_min_variance},
-          {"min_weight", &O::min_weight},
+          {"min_weight", &O::min_weight}, {"max_weight", &O::max_weight},
           {"gamma", &O::gamma}, {"gamma_min", &O::gamma_min}, {"gamma_max", &O::gamma_max},
           {"lambda_robust", &O::lambda_robust}, {"ut_alpha", &O::ut_alpha},
           {"ut_beta", &O::ut_beta}, {"ut_kappa", &O::ut_kappa}, {"tau", &O::tau},

@@ -394,6 +394,11 @@ TEST(FusionReliabilityWeights, OptionsFromFusionCfg) {
   EXPECT_EQ(r.window_k, 7);
   EXPECT_EQ(r.validate(), "");
   EXPECT_FALSE(ReliabilityOptions::from(a.staticFusion()).enabled);
+  // The cap: the struct's own default is the paper's formula (none), the cfg's is 1.
+  EXPECT_TRUE(std::isinf(ReliabilityOptions().max_weight));
+  EXPECT_DOUBLE_EQ(r.max_weight, 1.0);
+  a.max_weight = 100.0;
+  EXPECT_DOUBLE_EQ(ReliabilityOptions::from(a).max_weight, 100.0);
   ReliabilityOptions bad;
   bad.alpha = -1.0;
   EXPECT_NE(bad.validate(), "");

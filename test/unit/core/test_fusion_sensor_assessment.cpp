@@ -32,7 +32,7 @@ Eigen::VectorXd draw(std::mt19937& rng, double sigma = 1.0) {
 }  // namespace
 
 TEST(SensorAssessment, ConsistentSensorsKeepWeightOne) {
-  SensorAssessment a{AdaptiveFusionOptions(), AssessmentOptions()};
+  SensorAssessment a{AdaptiveFusionOptions()};
   std::mt19937 rng(1);
   int accepted = 0;
   for (int k = 0; k < 100; ++k) {
@@ -49,9 +49,9 @@ TEST(SensorAssessment, ConsistentSensorsKeepWeightOne) {
 }
 
 TEST(SensorAssessment, OutlierIsGatedButNeverLockedOut) {
-  AssessmentOptions x;
-  x.max_consecutive_gated = 3;
-  SensorAssessment a(AdaptiveFusionOptions(), x);
+  AdaptiveFusionOptions x;
+  x.gate_max_consecutive = 3;
+  SensorAssessment a(x);
   std::mt19937 rng(2);
   for (int k = 0; k < 20; ++k) a.assess(input("lidar", 0.1 * k, draw(rng)), FusionMode::Normal);
   Eigen::VectorXd big = Eigen::VectorXd::Constant(6, 20.0);
@@ -67,14 +67,21 @@ TEST(SensorAssessment, OutlierIsGatedButNeverLockedOut) {
   EXPECT_FALSE(r.gated);
   EXPECT_TRUE(r.gate_bypassed);
   EXPECT_TRUE(r.accept);
+  // gate_max_consecutive 1: the second of two in a row already goes through.
+  x.gate_max_consecutive = 1;
+  SensorAssessment one(x);
+  for (int k = 0; k < 20; ++k) one.assess(input("lidar", 0.1 * k, draw(rng)), FusionMode::Normal);
+  EXPECT_TRUE(one.assess(input("lidar", 2.0, big), FusionMode::Normal).gated);
+  EXPECT_TRUE(one.assess(input("lidar", 2.1, big), FusionMode::Normal).gate_bypassed);
   // In conservative mode the gate is bypassed at once.
-  SensorAssessment c(AdaptiveFusionOptions(), x);
+  x.gate_max_consecutive = 3;
+  SensorAssessment c(x);
   for (int k = 0; k < 5; ++k) c.assess(input("lidar", 0.1 * k, draw(rng)), FusionMode::Normal);
   EXPECT_TRUE(c.assess(input("lidar", 1.0, big), FusionMode::Conservative).accept);
 }
 
 TEST(SensorAssessment, FailingSensorLosesWeightAndHealth) {
-  SensorAssessment a{AdaptiveFusionOptions(), AssessmentOptions()};
+  SensorAssessment a{AdaptiveFusionOptions()};
   std::mt19937 rng(3);
   for (int k = 0; k < 30; ++k) {
     a.assess(input("lidar", 0.1 * k, draw(rng)), FusionMode::Normal);
@@ -103,7 +110,7 @@ TEST(SensorAssessment, FailingSensorLosesWeightAndHealth) {
 }
 
 TEST(SensorAssessment, LostSensorsMakeTheModeConservative) {
-  SensorAssessment a{AdaptiveFusionOptions(), AssessmentOptions()};
+  SensorAssessment a{AdaptiveFusionOptions()};
   std::mt19937 rng(4);
   for (int k = 0; k < 10; ++k) a.assess(input("lidar", 0.1 * k, draw(rng)), FusionMode::Normal);
   std::map<std::string, SensorObservability> obs;
@@ -113,7 +120,7 @@ TEST(SensorAssessment, LostSensorsMakeTheModeConservative) {
   EXPECT_EQ(a.decideMode(obs), FusionMode::Conservative);
   EXPECT_EQ(a.weight("lidar"), 0.0);
   // A degenerate lidar (corridor) alone does not observe the translation either.
-  SensorAssessment b{AdaptiveFusionOptions(), AssessmentOptions()};
+  SensorAssessment b{AdaptiveFusionOptions()};
   b.assess(input("lidar", 0.0, draw(rng)), FusionMode::Normal);
   obs["lidar"].degeneracy = 0.9;
   obs["lidar"].degenerate_direction = Vec3::UnitX();
@@ -127,7 +134,7 @@ TEST(SensorAssessment, ComplexityInflatesAndSwitchesTurnItOff) {
   dark.coverage = 0.05;
   dark.illumination_mean = 10.0;
   AdaptiveFusionOptions o;
-  SensorAssessment a(o, AssessmentOptions());
+  SensorAssessment a(o);
   std::mt19937 rng(5);
   AssessmentResult r;
   for (int k = 0; k < 20; ++k) {
@@ -139,7 +146,7 @@ TEST(SensorAssessment, ComplexityInflatesAndSwitchesTurnItOff) {
   }
   EXPECT_GT(r.covariance_scale, 2.0);
   // Static fusion: no inflation, no gate, weights 1.
-  SensorAssessment s(o.staticFusion(), AssessmentOptions());
+  SensorAssessment s(o.staticFusion());
   for (int k = 0; k < 20; ++k) {
     AssessmentInput in = input("stereo", 0.05 * k, Eigen::VectorXd::Constant(6, 50.0));
     in.quality = dark;
@@ -157,7 +164,7 @@ TEST(SensorAssessment, ANoisyButHealthyCameraKeepsItsWeightWhenTheSharesAreKnown
   // innovations carry little information about the others' (below tau), as its covariance
   // says; with the prediction shares that is not held against it (Eq. 6), without them it is.
   auto meanCameraWeight = [](bool with_shares) {
-    SensorAssessment a{AdaptiveFusionOptions(), AssessmentOptions()};
+    SensorAssessment a{AdaptiveFusionOptions()};
     std::mt19937 rng(3);
     const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(6, 6);
     const std::map<std::string, double> noise = {{"lidar", 0.3}, {"wheels", 0.3}, {"camera", 5.0}};

@@ -31,6 +31,9 @@ struct AdaptiveFusionOptions {
   double score_glare_saturated_share = 0.15;  ///< Q's glare cue threshold [0.01, 1]
   double score_blur_min_variance = 30.0;      ///< Q's blur cue threshold [0.1, 10000]
   double min_weight = 0.01;             ///< lower bound on a weight [0, 1]
+  /// Cap of a weight: 1, the weights only ever down-weight a sensor's stated covariance; 100,
+  /// the paper's softmax as it is (the sensors' weights sum to their number) [1, 100]
+  double max_weight = 1.0;
 
   // --- innovation gate (Eq. 3) -----------------------------------------------------------
   bool enable_innovation_gate = true;
@@ -38,6 +41,9 @@ struct AdaptiveFusionOptions {
   bool adapt_gamma = true;
   double gamma_min = 2.0;  ///< [0.5, 20]
   double gamma_max = 6.0;  ///< [0.5, 50]
+  /// Gated measurements of a sensor in a row after which the next one is let through, so a
+  /// sensor whose prediction drifted during a fault is not locked out for ever [1, 100]
+  int gate_max_consecutive = 3;
 
   // --- robust loss (Eq. 4) ---------------------------------------------------------------
   bool enable_robust_loss = true;

@@ -98,7 +98,8 @@ struct ReliabilityOptions {
   double failure_gain = 5.0;
   double change_z = 2.0;
   double min_weight = 0.01;
-  double max_weight = std::numeric_limits<double>::infinity();  ///< cap (not in the cfg)
+  /// Cap; +inf by default (the paper's formula), the cfg's max_weight (1 by default) via from().
+  double max_weight = std::numeric_limits<double>::infinity();
   /// Saturated-pixel share from which the glare cue of Q rises (cfg score_glare_saturated_share);
   /// by default the visual front-end's glare threshold visual::kMaxSaturatedShare. (0, 1].
   double glare_saturated_share = kDefaultGlareSaturatedShare;

@@ -14,7 +14,7 @@
  * 2. gate: the innovation nu and its covariance Sigma (prediction + nominal measurement
  *    covariance) against gamma sqrt(tr Sigma). Bypassed (accepted, still counted) while the
  *    sensor is Failed or Recovering, while the mode is Conservative, or after
- *    `max_consecutive_gated` rejections in a row, so a sensor whose prediction drifted during a
+ *    `gate_max_consecutive` rejections in a row, so a sensor whose prediction drifted during a
  *    fault cannot be locked out for ever (the re-anchoring limit then applies instead);
  * 3. health: d^2 = nu^T Sigma^-1 nu, the failure flags and the dropouts update Eq. 8 (a
  *    bypassed innovation enters with d^2 at most reanchor_sigma^2: it measures the drift of
@@ -47,15 +47,6 @@
 namespace dynamic_fusion_slam {
 namespace core {
 
-/// Options not in cfg/Fusion.cfg.
-struct AssessmentOptions {
-  /// Cap of a weight (1: the weights only ever down-weight; +inf: the paper's softmax as is).
-  double max_weight = 1.0;
-  /// Gated measurements in a row after which the next one is let through (>= 1).
-  int max_consecutive_gated = 3;
-  std::string validate() const;
-};
-
 /// One measurement step of one sensor.
 struct AssessmentInput {
   std::string sensor_id;
@@ -79,7 +70,7 @@ struct AssessmentResult {
 
 class SensorAssessment {
  public:
-  SensorAssessment(const AdaptiveFusionOptions& options, const AssessmentOptions& extra);
+  explicit SensorAssessment(const AdaptiveFusionOptions& options);
 
   /// New parameters (dynamic_reconfigure); the histories are kept.
   void setOptions(const AdaptiveFusionOptions& options);
@@ -121,7 +112,6 @@ class SensorAssessment {
   std::vector<std::string> fusedIds() const;
 
   AdaptiveFusionOptions options_;
-  AssessmentOptions extra_;
   ReliabilityWeights reliability_;
   MutualInformation mutual_;
   ModeTracker mode_tracker_;

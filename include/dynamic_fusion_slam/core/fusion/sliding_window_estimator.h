@@ -55,7 +55,6 @@ namespace core {
 
 struct SlidingWindowOptions {
   AdaptiveFusionOptions adaptive;      ///< cfg/Fusion.cfg (window_size, solver budget, ...)
-  AssessmentOptions assessment;
   PreintegrationOptions imu;           ///< noise model of the IMU
   /// Use the IMU (false: single-modality runs of an exteroceptive sensor or odometry).
   bool use_imu = true;
