@@ -244,8 +244,8 @@ Row runConfig(const Config& cfg, const std::vector<RecordedInput>& inputs, const
   if (const auto* sw = dynamic_cast<const SlidingWindowEstimator*>(est.get())) {
     std::vector<double> ms;
     for (const auto& rec : sw->solveRecords()) ms.push_back(rec.compute_ms);
-    row.median_ms = percentile(ms, 0.5);
-    row.p99_ms = percentile(ms, 0.99);
+    row.median_ms = dfs_test::quantile(ms, 0.5);
+    row.p99_ms = dfs_test::quantile(ms, 0.99);
     double s = 0.0;
     for (double v : ms) s += v;
     row.mean_ms = ms.empty() ? NAN : s / ms.size();
@@ -295,7 +295,7 @@ bool obtainInputs(const sim::ScenarioOptions& so, const std::string& cache, Inpu
                 "%ld valid), simulated + front-ends in %.1f s; front-end ms median %.1f p99 %.1f\n",
                 so.name.c_str(), so.duration, log->inputs.size(), recorder.lidarSweeps(),
                 recorder.lidarValid(), recorder.visualFrames(), recorder.visualValid(), sim_s,
-                percentile(frontend_ms, 0.5), percentile(frontend_ms, 0.99));
+                dfs_test::quantile(frontend_ms, 0.5), dfs_test::quantile(frontend_ms, 0.99));
     log->ground_truth = sink.ground_truth;
     log->ground_truth_states = sink.ground_truth_states;
     if (!cached.empty() && !saveInputLog(cached, *log, &why)) {

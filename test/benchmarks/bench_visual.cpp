@@ -10,6 +10,7 @@
 
 #include "core/euroc_loader.h"
 #include "core/test_visual_synthetic.h"
+#include "quantile.h"
 #include "test_data.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -58,18 +59,11 @@ double threadCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-double percentile(std::vector<double> x, double p) {
-  if (x.empty()) return 0.0;
-  std::sort(x.begin(), x.end());
-  const std::size_t i = std::min(x.size() - 1, static_cast<std::size_t>(p * (x.size() - 1) + 0.5));
-  return x[i];
-}
-
 void print(const char* name, const Stats& s) {
   std::printf("\n%s: %d frames, %d valid, %d keyframes\n", name, s.frames, s.valid, s.keyframes);
   std::printf("  %-22s %8s %8s\n", "stage [ms]", "median", "p99");
   auto row = [](const char* n, const std::vector<double>& x) {
-    std::printf("  %-22s %8.3f %8.3f\n", n, percentile(x, 0.5), percentile(x, 0.99));
+    std::printf("  %-22s %8.3f %8.3f\n", n, dfs_test::quantile(x, 0.5), dfs_test::quantile(x, 0.99));
   };
   row("rectify", s.rectify);
   row("quality", s.quality);

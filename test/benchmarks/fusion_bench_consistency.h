@@ -72,9 +72,9 @@ inline void printConsistency(const std::vector<core::RecordedInput>& inputs, con
     const ErrorStats& x = kv.second;
     std::printf("  %-11s %5d meas: rms error %.4f m (median %.4f) %.3f deg, stated sigma %.4f m, "
                 "NEES/dof mean %.2f median %.2f\n",
-                kv.first.c_str(), x.n, std::sqrt(x.et / x.n), percentile(x.t, 0.5),
+                kv.first.c_str(), x.n, std::sqrt(x.et / x.n), dfs_test::quantile(x.t, 0.5),
                 std::sqrt(x.er / x.n) * 180 / M_PI, std::sqrt(x.st / x.n), x.meanNees(),
-                percentile(x.ne, 0.5));
+                dfs_test::quantile(x.ne, 0.5));
   }
 }
 
@@ -114,7 +114,7 @@ inline void printChainConsistency(const std::vector<core::RecordedInput>& inputs
       if (x.n == 0) continue;
       std::printf(" [%.0f-%.0f s] %d: rms %.4f m stated %.4f NEES/dof %.2f (median %.2f);", edges[i],
                   std::min(edges[i + 1], options.span), x.n, std::sqrt(x.et / x.n), std::sqrt(x.st / x.n),
-                  x.meanNees(), percentile(x.ne, 0.5));
+                  x.meanNees(), dfs_test::quantile(x.ne, 0.5));
     }
     std::printf("\n");
   }
@@ -149,7 +149,7 @@ inline void printOdometryConsistency(const std::vector<core::RecordedInput>& inp
       }
       if (x.n == 0) continue;
       std::printf(" [%.1f s] %d: rms %.4f m stated %.4f NEES/dof %.2f (median %.2f);", h, x.n,
-                  std::sqrt(x.et / x.n), std::sqrt(x.st / x.n), x.meanNees(), percentile(x.ne, 0.5));
+                  std::sqrt(x.et / x.n), std::sqrt(x.st / x.n), x.meanNees(), dfs_test::quantile(x.ne, 0.5));
     }
     std::printf("\n");
   }

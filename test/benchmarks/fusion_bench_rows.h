@@ -2,6 +2,7 @@
 #pragma once
 
 #include "dynamic_fusion_slam/core/eval/evaluator.h"
+#include "quantile.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,16 +16,6 @@ namespace dynamic_fusion_slam {
 namespace bench {
 
 namespace eval = core::eval;
-
-/// The @p q quantile (0..1) of @p v, linearly interpolated (NaN when empty).
-inline double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const std::size_t j = std::min(i + 1, v.size() - 1);
-  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
-}
 
 /// One configuration's results on one recording.
 struct Row {

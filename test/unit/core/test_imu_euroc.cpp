@@ -4,6 +4,7 @@
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 
 #include "core/euroc_imu_loader.h"
+#include "quantile.h"
 #include "test_data.h"
 
 #include <gtest/gtest.h>
@@ -16,12 +17,7 @@ using namespace dynamic_fusion_slam::core;
 
 namespace {
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::floor(q * (v.size() - 1) + 0.5)));
-  return v[k];
-}
+using dfs_test::quantile;
 
 struct EurocData {
   std::vector<ImuSample> imu;
