@@ -17,6 +17,14 @@
 namespace dynamic_fusion_slam {
 namespace core {
 
+/// Default glare threshold of Eq. 2's quality cue (score_glare_saturated_share): the visual
+/// front-end's glare threshold visual::kMaxSaturatedShare (a test keeps them equal; the fusion
+/// core does not include the OpenCV-based visual headers).
+constexpr double kDefaultGlareSaturatedShare = 0.15;
+/// Default blur threshold of Eq. 2's quality cue (score_blur_min_variance): the visual
+/// front-end's visual::kMinBlurVariance (a test keeps them equal).
+constexpr double kDefaultBlurMinVariance = 30.0;
+
 /// Mirror of cfg/Fusion.cfg. Units as in the cfg; ranges in brackets are the cfg's min..max.
 struct AdaptiveFusionOptions {
   // --- weights (Eq. 2) -------------------------------------------------------------------
@@ -28,8 +36,8 @@ struct AdaptiveFusionOptions {
   double score_entropy_gain = 1.0;      ///< g_e [0, 10]
   double score_failure_gain = 5.0;      ///< g_f [0, 50]
   double score_change_z = 2.0;          ///< dead zone of Q's change cues [standard deviations] [0, 10]
-  double score_glare_saturated_share = 0.15;  ///< Q's glare cue threshold [0.01, 1]
-  double score_blur_min_variance = 30.0;      ///< Q's blur cue threshold [0.1, 10000]
+  double score_glare_saturated_share = kDefaultGlareSaturatedShare;  ///< Q's glare cue [0.01, 1]
+  double score_blur_min_variance = kDefaultBlurMinVariance;          ///< Q's blur cue [0.1, 10000]
   double min_weight = 0.01;             ///< lower bound on a weight [0, 1]
   /// Cap of a weight: 1, the weights only ever down-weight a sensor's stated covariance; 100,
   /// the paper's softmax as it is (the sensors' weights sum to their number) [1, 100]

@@ -79,14 +79,6 @@ namespace core {
 /// Cap of the Mahalanobis part, so one wild innovation cannot dominate K steps of smoothing.
 constexpr double kMaxMahalanobisPart = 25.0;
 
-/// Default glare threshold of the Q cue: the same value as visual::kMaxSaturatedShare (a test
-/// keeps them equal; the fusion core does not include the OpenCV-based visual headers).
-constexpr double kDefaultGlareSaturatedShare = 0.15;
-
-/// Default blur threshold of the Q cue: the same value as visual::kMinBlurVariance (a test keeps
-/// them equal).
-constexpr double kDefaultBlurMinVariance = 30.0;
-
 /// Options of ReliabilityWeights (the weights tab of cfg/Fusion.cfg).
 struct ReliabilityOptions {
   bool enabled = true;
