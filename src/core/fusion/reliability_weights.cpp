@@ -99,6 +99,11 @@ double blurCue(double blur, double blur_min_variance) {
   return std::min(1.0, std::max(0.0, (blur_min_variance - blur) / (0.5 * blur_min_variance)));
 }
 
+bool imageFailure(const QualityFigures& q, double glare_saturated_share, double blur_min_variance) {
+  return glareCue(q.saturated_share, glare_saturated_share) >= 1.0 ||
+         blurCue(q.blur, blur_min_variance) >= 1.0;
+}
+
 double dropBeyondNoise(double value, const FigureReference& ref, double change_z) {
   if (!std::isfinite(value) || value < 0.0 || !ref.available()) return 0.0;
   const double z = std::isfinite(change_z) ? std::max(change_z, 0.0) : 0.0;
@@ -171,7 +176,13 @@ ScoreParts ReliabilityWeights::update(const std::string& sensor_id, const Reliab
                          : qualityChangePart(in.quality, ref, options_.change_z,
                                              options_.glare_saturated_share,
                                              options_.blur_min_variance);
-  p.failure = (in.invalid || in.gated || in.timeout || in.quality.dropout_count > 0) ? 1.0 : 0.0;
+  const bool image_failure =
+      !in.invalid &&
+      imageFailure(in.quality, options_.glare_saturated_share, options_.blur_min_variance);
+  p.failure =
+      (in.invalid || in.gated || in.timeout || in.quality.dropout_count > 0 || image_failure)
+          ? 1.0
+          : 0.0;
   p.extra = std::max(0.0, finiteOr(in.extra_penalty, 0.0));
   p.raw = finiteOr(options_.mahalanobis_gain, 0.0) * p.mahalanobis +
           finiteOr(options_.entropy_gain, 0.0) * p.quality +

@@ -37,7 +37,9 @@ void expectThresholdOption(double ReliabilityOptions::*field, double tolerant, c
   ReliabilityOptions o;
   o.*field = tolerant;
   ReliabilityWeights rw(o);
-  EXPECT_DOUBLE_EQ(rw.update("cam", cam).quality, 0.0);
+  const ScoreParts p = rw.update("cam", cam);
+  EXPECT_DOUBLE_EQ(p.quality, 0.0);
+  EXPECT_DOUBLE_EQ(p.failure, 0.0);
   EXPECT_EQ(o.validate(), "");
   o.*field = 0.0;
   EXPECT_NE(o.validate(), "");
@@ -165,13 +167,13 @@ TEST(FusionReliabilityWeights, GlareCueFromSaturatedShare) {
   // (consistent) innovations; the option moves the threshold and is validated.
   ReliabilityWeights rw;
   ReliabilityInput cam = innovation(6.0);
-  cam.quality.saturated_share = 0.30;
+  cam.quality.saturated_share = 0.27;
   const ScoreParts p = cameraBesideLidar(&rw, cam);
-  EXPECT_DOUBLE_EQ(p.quality, 1.0);
-  EXPECT_DOUBLE_EQ(p.failure, 0.0);
-  // S_cam = 1, S_lidar = 0: w = 2 e^-1 / (1 + e^-1) = 0.54 and 2 / (1 + e^-1) = 1.46.
-  EXPECT_NEAR(rw.weight("cam"), 2.0 * std::exp(-1.0) / (1.0 + std::exp(-1.0)), 1e-12);
-  EXPECT_NEAR(rw.weight("lidar"), 2.0 / (1.0 + std::exp(-1.0)), 1e-12);
+  EXPECT_NEAR(p.quality, 0.8, 1e-12);
+  EXPECT_DOUBLE_EQ(p.failure, 0.0);  // not yet past the cue's range (see ImageFailure...)
+  // S_cam = 0.8, S_lidar = 0: w = 2 e^-0.8 / (1 + e^-0.8) = 0.62 and 2 / (1 + e^-0.8) = 1.38.
+  EXPECT_NEAR(rw.weight("cam"), 2.0 * std::exp(-0.8) / (1.0 + std::exp(-0.8)), 1e-12);
+  EXPECT_NEAR(rw.weight("lidar"), 2.0 / (1.0 + std::exp(-0.8)), 1e-12);
   expectThresholdOption(&ReliabilityOptions::glare_saturated_share, 0.5, cam);
 }
 
@@ -201,16 +203,57 @@ TEST(FusionReliabilityWeights, BlurCueFromSharpness) {
   EXPECT_NEAR(qualityChangePart(q, none, 2.0), 0.8 + 0.2, 1e-12);
 
   // Through the weights: a blurred camera loses weight against a LiDAR at the same
-  // (consistent) innovations, as much as a camera in glare.
+  // (consistent) innovations.
   ReliabilityWeights rw;
   ReliabilityInput cam = innovation(6.0);
+  cam.quality.blur = 18.0;  // cue 0.8
+  EXPECT_NEAR(cameraBesideLidar(&rw, cam).quality, 0.8, 1e-12);
+  EXPECT_NEAR(rw.weight("cam"), 2.0 * std::exp(-0.8) / (1.0 + std::exp(-0.8)), 1e-12);
   cam.quality.blur = 2.0;
-  EXPECT_DOUBLE_EQ(cameraBesideLidar(&rw, cam).quality, 1.0);
-  EXPECT_NEAR(rw.weight("cam"), 2.0 * std::exp(-1.0) / (1.0 + std::exp(-1.0)), 1e-12);
   expectThresholdOption(&ReliabilityOptions::blur_min_variance, 1.0, cam);
   ReliabilityOptions o;
   o.blur_min_variance = std::numeric_limits<double>::infinity();
   EXPECT_NE(o.validate(), "");
+}
+
+TEST(FusionReliabilityWeights, ImageFailurePastTheCuesRange) {
+  QualityFigures q;  // nothing available (a LiDAR)
+  EXPECT_FALSE(imageFailure(q, 0.15, 30.0));
+  q.saturated_share = 0.29;
+  EXPECT_FALSE(imageFailure(q, 0.15, 30.0));  // glare cue 0.93
+  q.saturated_share = 0.30;
+  EXPECT_TRUE(imageFailure(q, 0.15, 30.0));   // twice the threshold: cue 1
+  EXPECT_FALSE(imageFailure(q, 0.0, 30.0));   // no threshold: no cue
+  q = QualityFigures();
+  q.blur = 16.0;
+  EXPECT_FALSE(imageFailure(q, 0.15, 30.0));  // blur cue 0.93
+  q.blur = 15.0;
+  EXPECT_TRUE(imageFailure(q, 0.15, 30.0));   // half the threshold: cue 1
+  q.blur = kNaN;
+  EXPECT_FALSE(imageFailure(q, 0.15, 30.0));
+
+  // Through the weights: outdoor_park's 4 px blur (sharpness ~2) is Q 1 and F 1, so
+  // S_cam = 1 + 5 = 6 against a clean LiDAR: w = 2 e^-6 / (1 + e^-6) = 0.005, held at
+  // min_weight 0.01; glare past twice its threshold alike.
+  for (int glare = 0; glare < 2; ++glare) {
+    ReliabilityWeights rw;
+    ReliabilityInput cam = innovation(6.0);
+    if (glare) {
+      cam.quality.saturated_share = 0.5;
+    } else {
+      cam.quality.blur = 2.0;
+    }
+    const ScoreParts p = cameraBesideLidar(&rw, cam);
+    EXPECT_DOUBLE_EQ(p.quality, 1.0);
+    EXPECT_DOUBLE_EQ(p.failure, 1.0);
+    EXPECT_DOUBLE_EQ(p.raw, 6.0);
+    EXPECT_DOUBLE_EQ(rw.weight("cam"), ReliabilityOptions().min_weight);
+    // A frame the front-end called invalid carries F for that, and no image cue at all.
+    cam.invalid = true;
+    const ScoreParts inv = rw.update("cam", cam);
+    EXPECT_DOUBLE_EQ(inv.quality, 0.0);
+    EXPECT_DOUBLE_EQ(inv.failure, 1.0);
+  }
 }
 
 TEST(FusionReliabilityWeights, SoftmaxRescaledToSensorCount) {

@@ -40,7 +40,12 @@
  *   reference yet contributes 0.
  * - **Failure part F** in {0, 1}: 1 when the step carries any transient failure flag
  *   (front-end reported invalid, the measurement was gated, inputs were dropped since the
- *   previous one (quality.dropout_count > 0), or the caller signals a timeout).
+ *   previous one (quality.dropout_count > 0), the caller signals a timeout, or the image is
+ *   past the full range of its glare or blur cue: imageFailure()). A saturated image cue is a
+ *   failure, not only a quality drop, because such a camera's steps are biased rather than
+ *   noisy: outdoor_park's 4 px blur (sharpness ~2) gave steps whose errors matched their
+ *   covariance per step (5 mm) but leaned 3-8 mm the same way along x, so a weight ~0.5 from
+ *   Q alone still pulled the state 5 cm off in 3 s; with F the camera is held at ~0.01 there.
  *
  * Smoothing with a temporal prior p = temporal_prior, over the last K = window_k raw scores:
  *
@@ -158,6 +163,11 @@ double glareCue(double saturated_share, double glare_saturated_share);
 
 /// The blur cue of Q in [0, 1] (0 when the sharpness is not available).
 double blurCue(double blur, double blur_min_variance);
+
+/// True when the image is past the full range of its glare cue (saturated share >= twice
+/// @p glare_saturated_share) or of its blur cue (sharpness <= half @p blur_min_variance): a
+/// transient failure flag of F. False when the figures are not available.
+bool imageFailure(const QualityFigures& q, double glare_saturated_share, double blur_min_variance);
 
 /// Largest score used by softmaxWeights (NaN / +inf scores are replaced by it, -inf by 0).
 constexpr double kMaxScore = 1e6;
