@@ -85,10 +85,20 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"mi_penalty", &a.mi_penalty}, {"mi_significance_z", &a.mi_significance_z},
       {"kappa", &a.kappa}, {"c0", &a.c0},
       {"max_inflation", &a.max_inflation}, {"degraded_inflation", &a.degraded_inflation},
+      {"complexity_weight_feature", &a.complexity_weight_feature},
+      {"complexity_weight_motion", &a.complexity_weight_motion},
+      {"complexity_weight_illumination", &a.complexity_weight_illumination},
+      {"complexity_weight_geometry", &a.complexity_weight_geometry},
+      {"complexity_feature_reference", &a.complexity_feature_reference},
+      {"complexity_illumination_std", &a.complexity_illumination_std},
+      {"max_weight", &a.max_weight}, {"degeneracy_threshold", &a.degeneracy_threshold},
       {"solver_time_budget", &a.solver_time_budget}, {"degenerate_sigma", &o->degenerate_sigma}};
   const std::map<std::string, int*> ints = {{"window_size", &a.window_size},
                                             {"max_iterations", &a.max_iterations},
                                             {"window_k", &a.window_k},
+                                            {"complexity_window", &a.complexity_window},
+                                            {"gate_max_consecutive", &a.gate_max_consecutive},
+                                            {"conservative_exit_frames", &a.conservative_exit_frames},
                                             {"covariance_every", &o->covariance_every},
                                             {"chain_degenerate_min_run", &o->chain.degenerate_min_run}};
   const std::map<std::string, bool*> flags = {
