@@ -8,6 +8,8 @@
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 #include "dynamic_fusion_slam/core/imu/unscented_transform.h"
 
+#include "quantile.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -26,10 +28,9 @@ double threadCpuUs() {
   return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
 }
 
-void report(const char* what, std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const double median = v[v.size() / 2];
-  const double p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * v.size())) - 1)];
+void report(const char* what, const std::vector<double>& v) {
+  const double median = dfs_test::quantile(v, 0.5);
+  const double p99 = dfs_test::quantile(v, 0.99);
   std::printf("%-48s median %9.2f us   p99 %9.2f us   (n=%zu)\n", what, median, p99, v.size());
 }
 

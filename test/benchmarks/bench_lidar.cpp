@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "core/test_lidar_synthetic.h"
+#include "quantile.h"
 #include "test_data.h"
 
 #include <algorithm>
@@ -69,13 +70,12 @@ struct Stats {
   double median = 0, p99 = 0, max = 0;
 };
 
-Stats stats(std::vector<double> v) {
+Stats stats(const std::vector<double>& v) {
   Stats s;
   if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  s.median = v[v.size() / 2];
-  s.p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * v.size())) - 1)];
-  s.max = v.back();
+  s.median = dfs_test::quantile(v, 0.5);
+  s.p99 = dfs_test::quantile(v, 0.99);
+  s.max = *std::max_element(v.begin(), v.end());
   return s;
 }
 

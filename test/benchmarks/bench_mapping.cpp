@@ -10,6 +10,8 @@
 #include "dynamic_fusion_slam/core/sim/scenario.h"
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 
+#include "quantile.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -31,11 +33,10 @@ struct Figures {
   double median = 0.0, p99 = 0.0;
 };
 
-Figures report(const char* name, std::vector<double> v) {
-  std::sort(v.begin(), v.end());
+Figures report(const char* name, const std::vector<double>& v) {
   Figures f;
-  f.median = v[v.size() / 2];
-  f.p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(0.99 * v.size()))];
+  f.median = dfs_test::quantile(v, 0.5);
+  f.p99 = dfs_test::quantile(v, 0.99);
   std::printf("  %-10s median %7.1f ms  p99 %7.1f ms\n", name, f.median, f.p99);
   return f;
 }

@@ -4,6 +4,8 @@
 //   bench_simulator [scenario.yaml] [--frames N] [--full]
 #include "dynamic_fusion_slam/core/sim/simulator.h"
 
+#include "quantile.h"
+
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -29,11 +31,10 @@ double cpuSeconds() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-void report(const char* what, std::vector<double> ms) {
+void report(const char* what, const std::vector<double>& ms) {
   if (ms.empty()) return;
-  std::sort(ms.begin(), ms.end());
-  const double median = ms[ms.size() / 2];
-  const double p99 = ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))];
+  const double median = dfs_test::quantile(ms, 0.5);
+  const double p99 = dfs_test::quantile(ms, 0.99);
   std::printf("%-22s n=%3zu  median %7.2f ms  p99 %7.2f ms\n", what, ms.size(), median, p99);
 }
 
