@@ -5,8 +5,8 @@
 #include "dynamic_fusion_slam/core/imu/strapdown.h"
 #include "dynamic_fusion_slam/core/types.h"
 
-#include <algorithm>
-#include <cmath>
+#include "quantile.h"
+
 #include <vector>
 
 namespace dynamic_fusion_slam {
@@ -22,12 +22,9 @@ inline core::Vec6 stepError(const core::Pose3& Z, const core::Pose3& truth) {
   return e;
 }
 
-/// Upper median (NaN when empty).
-inline double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+/// Median (dfs_test::quantile at 0.5: the mean of the middle two of an even count; NaN when
+/// empty).
+inline double median(const std::vector<double>& v) { return dfs_test::quantile(v, 0.5); }
 
 }  // namespace test
 }  // namespace dynamic_fusion_slam
