@@ -3,7 +3,8 @@
 // Asserts that sensor_health and sensor_weights react to it (the LiDAR fails and loses its
 // weight during the gap, and recovers after it) and that the fused odometry ends within a
 // tolerance of the ground truth (the start aligned, as the estimator starts at the origin).
-// Also: the fusion's /diagnostics carry the latency figures, total and split at the arrival.
+// Also: the fusion's /diagnostics carry the latency figures, total and split at the arrival,
+// and raise the fusion's entry to WARN naming the LiDAR while it has failed.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <dynamic_fusion_slam/SensorHealth.h>
 #include <dynamic_fusion_slam/SensorWeights.h>
@@ -40,6 +41,12 @@ struct Listener {
   std::vector<std::pair<double, double>> lidar_weight;
   std::vector<std::pair<double, Eigen::Isometry3d>> odom;
   std::map<std::string, std::string> fusion_diag;  // the latest entry with latency figures
+  struct Summary {
+    double t;
+    int level;
+    std::string message;
+  };
+  std::vector<Summary> fusion_summaries;  // every entry of the fusion's own status
   double t0 = 0.0;
 
   void diagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
@@ -48,6 +55,9 @@ struct Listener {
       std::map<std::string, std::string> kv;
       for (const auto& v : st.values) kv[v.key] = v.value;
       if (kv.count("latency_samples")) fusion_diag = kv;
+      if (kv.count("estimator") && kv.count("mode")) {
+        fusion_summaries.push_back({msg->header.stamp.toSec() - t0, st.level, st.message});
+      }
     }
   }
 
@@ -174,6 +184,21 @@ TEST(FusionSimDropout, HealthAndWeightsReactAndTheEstimateStaysClose) {
     EXPECT_GE(num(std::string(part) + "median_ms"), 0.0) << part;
     EXPECT_LE(num(std::string(part) + "median_ms"), num("latency_max_ms")) << part;
   }
+
+  // The fusion's /diagnostics entry: WARN with "lidar failed" while the LiDAR has failed, and
+  // no such alert once it is back.
+  bool warned_in_gap = false, clear_after = false;
+  for (const auto& d : l.fusion_summaries) {
+    const bool alert = d.message.find("lidar failed") != std::string::npos;
+    if (alert && d.level == diagnostic_msgs::DiagnosticStatus::WARN && d.t > gap_start &&
+        d.t < gap_end + 1.0) {
+      warned_in_gap = true;
+    }
+    if (!alert && d.t > gap_end + 1.0) clear_after = true;
+  }
+  EXPECT_TRUE(warned_in_gap) << "no WARN naming the failed lidar on /diagnostics ("
+                             << l.fusion_summaries.size() << " fusion entries)";
+  EXPECT_TRUE(clear_after) << "the lidar alert stayed on /diagnostics after the dropout";
 
   // Align the start: the estimate's first pose to the truth at the same time.
   const auto gtAt = [&gt](double t) {

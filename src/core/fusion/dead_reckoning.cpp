@@ -8,36 +8,6 @@
 namespace dynamic_fusion_slam {
 namespace core {
 
-const char* sensorStateName(SensorState s) {
-  switch (s) {
-    case SensorState::Healthy: return "healthy";
-    case SensorState::Degraded: return "degraded";
-    case SensorState::Failed: return "failed";
-    case SensorState::Recovering: return "recovering";
-  }
-  return "unknown";
-}
-
-SensorStatus& statusEntry(FusionStatus& status, const std::string& id, SensorKind kind) {
-  for (auto& s : status.sensors) {
-    if (s.sensor_id == id) return s;
-  }
-  SensorStatus s;
-  s.sensor_id = id;
-  s.kind = kind;
-  status.sensors.push_back(s);
-  return status.sensors.back();
-}
-
-const char* fusionModeName(FusionMode m) {
-  switch (m) {
-    case FusionMode::Normal: return "normal";
-    case FusionMode::Degraded: return "degraded";
-    case FusionMode::Conservative: return "conservative";
-  }
-  return "unknown";
-}
-
 std::string DeadReckoningOptions::validate() const {
   std::ostringstream err;
   if (init_samples < 10) err << "init_samples must be >= 10; ";

@@ -316,9 +316,13 @@ void FusionNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   stat.summary(diagnostic_msgs::DiagnosticStatus::OK, estimator_->hasState() ? "tracking" : "initialising");
   stat.add("estimator", estimator_->name());
   stat.add("mode", core::fusionModeName(st.mode));
+  const std::string alerts = core::statusAlerts(st);
+  if (!alerts.empty()) stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, alerts);
   for (const auto& s : st.sensors) {
     stat.addf(s.sensor_id + "_weight", "%.3f", s.weight);
     stat.add(s.sensor_id + "_state", core::sensorStateName(s.state));
+    stat.addf(s.sensor_id + "_score", "%.3f", s.score);
+    stat.addf(s.sensor_id + "_health", "%.3f", s.health);
     stat.addf(s.sensor_id + "_accepted", "%d", s.accepted);
     stat.addf(s.sensor_id + "_rejected", "%d", s.rejected);
   }

@@ -82,5 +82,11 @@ SensorStatus& statusEntry(FusionStatus& status, const std::string& id, SensorKin
 const char* sensorStateName(SensorState s);
 const char* fusionModeName(FusionMode m);
 
+/// What a user should be warned of in @p status: each degraded or failed sensor ("lidar
+/// failed") and conservative propagation, joined by "; "; empty when there is nothing (a
+/// recovering sensor is back in the fusion and is not an alert). The fusion nodelet's
+/// /diagnostics entry is WARN with this text when it is not empty.
+std::string statusAlerts(const FusionStatus& status);
+
 }  // namespace core
 }  // namespace dynamic_fusion_slam
