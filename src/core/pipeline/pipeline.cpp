@@ -5,14 +5,20 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 namespace dynamic_fusion_slam {
 namespace core {
 
 LatencySummary summarise(const std::vector<LatencyRecord>& records) {
-  LatencySummary s;
   std::vector<double> ms;
+  ms.reserve(records.size());
   for (const auto& r : records) ms.push_back(r.milliseconds);
+  return summarise(std::move(ms));
+}
+
+LatencySummary summarise(std::vector<double> ms) {
+  LatencySummary s;
   s.count = ms.size();
   if (ms.empty()) return s;
   std::sort(ms.begin(), ms.end());

@@ -5,6 +5,7 @@
  */
 #include "dynamic_fusion_slam/core/eval/tum_io.h"
 #include "dynamic_fusion_slam/core/fusion/sliding_window_estimator.h"
+#include "dynamic_fusion_slam/core/pipeline/pipeline.h"
 #include "dynamic_fusion_slam/ros/conversions.h"
 #include "dynamic_fusion_slam/ros/fusion_parameters.h"
 
@@ -30,7 +31,6 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <numeric>
 
 namespace dynamic_fusion_slam {
 
@@ -329,15 +329,12 @@ void FusionNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   // Stamp to published odometry (ROS time), all measurements and per sensor.
   const auto latency = [&stat](const std::string& prefix, const std::deque<double>& d) {
     if (d.empty()) return;
-    std::vector<double> v(d.begin(), d.end());
-    std::sort(v.begin(), v.end());
-    const auto at = [&v](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
-    stat.addf(prefix + "samples", "%zu", v.size());
-    const double mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-    stat.addf(prefix + "mean_ms", "%.2f", mean);
-    stat.addf(prefix + "median_ms", "%.2f", at(0.5));
-    stat.addf(prefix + "p99_ms", "%.2f", at(0.99));
-    stat.addf(prefix + "max_ms", "%.2f", v.back());
+    const core::LatencySummary s = core::summarise(std::vector<double>(d.begin(), d.end()));
+    stat.addf(prefix + "samples", "%zu", s.count);
+    stat.addf(prefix + "mean_ms", "%.2f", s.mean);
+    stat.addf(prefix + "median_ms", "%.2f", s.median);
+    stat.addf(prefix + "p99_ms", "%.2f", s.p99);
+    stat.addf(prefix + "max_ms", "%.2f", s.max);
   };
   latency("latency_", latencies_ms_);
   latency("latency_frontend_", frontend_latencies_ms_);

@@ -40,6 +40,8 @@ struct LatencySummary {
   double max = 0.0;
 };
 LatencySummary summarise(const std::vector<LatencyRecord>& records);
+/// The same of plain latencies [ms] (median and p99 linear between the order statistics).
+LatencySummary summarise(std::vector<double> milliseconds);
 
 class Pipeline {
  public:
