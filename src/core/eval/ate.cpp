@@ -1,5 +1,7 @@
 #include "dynamic_fusion_slam/core/eval/ate.h"
 
+#include "dynamic_fusion_slam/core/eval/quantile.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -31,8 +33,7 @@ ErrorStats computeStats(const std::vector<double>& values) {
   std::sort(v.begin(), v.end());
   s.min = v.front();
   s.max = v.back();
-  const std::size_t mid = v.size() / 2;
-  s.median = (v.size() % 2 == 1) ? v[mid] : 0.5 * (v[mid - 1] + v[mid]);
+  s.median = quantileOfSorted(v, 0.5);
   return s;
 }
 

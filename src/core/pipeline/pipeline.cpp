@@ -1,5 +1,6 @@
 #include "dynamic_fusion_slam/core/pipeline/pipeline.h"
 
+#include "dynamic_fusion_slam/core/eval/quantile.h"
 #include "dynamic_fusion_slam/core/lidar/body_frame.h"
 
 #include <algorithm>
@@ -25,14 +26,8 @@ LatencySummary summarise(std::vector<double> ms) {
   double sum = 0.0;
   for (double v : ms) sum += v;
   s.mean = sum / static_cast<double>(ms.size());
-  const auto at = [&ms](double q) {
-    const double pos = q * static_cast<double>(ms.size() - 1);
-    const std::size_t i = static_cast<std::size_t>(pos);
-    const std::size_t j = std::min(i + 1, ms.size() - 1);
-    return ms[i] + (pos - static_cast<double>(i)) * (ms[j] - ms[i]);
-  };
-  s.median = at(0.5);
-  s.p99 = at(0.99);
+  s.median = eval::quantileOfSorted(ms, 0.5);
+  s.p99 = eval::quantileOfSorted(ms, 0.99);
   s.max = ms.back();
   return s;
 }
