@@ -2,6 +2,13 @@
 
 namespace dynamic_fusion_slam {
 
+std::string dropKeyOf(const std::string& reason, const std::vector<DropRule>& rules) {
+  for (const DropRule& r : rules) {
+    if (reason.find(r.text) != std::string::npos) return r.key;
+  }
+  return "rejected";
+}
+
 void DropReporter::add(const std::string& key, const std::string& why) {
   Entry& e = entries_[key];
   ++e.count;

@@ -12,8 +12,19 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 namespace dynamic_fusion_slam {
+
+/// A rule of dropKeyOf(): a reason that contains `text` is filed under the diagnostics `key`.
+struct DropRule {
+  const char* text;
+  const char* key;
+};
+
+/// The key of the first of @p rules whose text @p reason contains (so more specific rules go
+/// first); "rejected" when none does. Maps a core's free-text rejection to a diagnostics key.
+std::string dropKeyOf(const std::string& reason, const std::vector<DropRule>& rules);
 
 class DropReporter {
  public:

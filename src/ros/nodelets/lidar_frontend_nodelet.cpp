@@ -43,21 +43,14 @@ namespace dynamic_fusion_slam {
 namespace {
 /// Diagnostics key of a core rejection reason.
 std::string dropKey(const std::string& reason) {
-  struct Rule {
-    const char* text;
-    const char* key;
-  };
-  static constexpr Rule kRules[] = {
+  return dropKeyOf(reason, {
       {"duplicate", "timestamp_duplicate"}, {"non-monotonic", "timestamp_backwards"},
       {"ends before", "timestamp_backwards"}, {"stamp", "timestamp"},
       {"empty", "empty"},                   {"NaN", "all_nan"},
       {"non-finite", "all_nan"},            {"range", "absurd_range"},
       {"too few valid points", "too_few_points"}, {"too few planar", "too_few_features"},
       {"registration", "registration_failed"},    {"implausibly", "implausible_motion"},
-      {"options", "invalid_options"}};
-  for (const Rule& r : kRules)
-    if (reason.find(r.text) != std::string::npos) return r.key;
-  return "rejected";
+      {"options", "invalid_options"}});
 }
 }  // namespace
 

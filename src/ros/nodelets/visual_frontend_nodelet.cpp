@@ -52,20 +52,13 @@ using ApproxPolicy = message_filters::sync_policies::ApproximateTime<Image, Imag
 
 /// Diagnostics key of a core rejection reason.
 std::string dropKey(const std::string& reason) {
-  struct Rule {
-    const char* text;
-    const char* key;
-  };
-  static constexpr Rule kRules[] = {
+  return dropKeyOf(reason, {
       {"stamp", "timestamp"},        {"unsynchronised", "unsynchronised"},
       {"sizes differ", "size_mismatch"}, {"calibration", "size_mismatch"},
       {"size", "size_mismatch"},     {"black image", "black"},
       {"saturated image", "saturated"}, {"frozen", "frozen"},
       {"degraded", "degraded"},      {"type", "encoding"},
-      {"empty", "size_mismatch"},    {"camera model", "camera_info"}};
-  for (const Rule& r : kRules)
-    if (reason.find(r.text) != std::string::npos) return r.key;
-  return "rejected";
+      {"empty", "size_mismatch"},    {"camera model", "camera_info"}});
 }
 }  // namespace
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 using dynamic_fusion_slam::DropReporter;
 
 TEST(DropReporter, NothingDroppedReportsNothing) {
@@ -46,4 +48,18 @@ TEST(DropReporter, ErrorSummaryIsNotLowered) {
   stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "invalid");
   d.report(stat, "frames dropped");
   EXPECT_EQ(stat.level, diagnostic_msgs::DiagnosticStatus::ERROR);
+}
+
+TEST(DropReporter, DropKeyOfTakesTheFirstMatchingRule) {
+  using dynamic_fusion_slam::dropKeyOf;
+  const std::vector<dynamic_fusion_slam::DropRule> rules = {
+      {"duplicate", "timestamp_duplicate"}, {"stamp", "timestamp"}, {"empty", "empty"}};
+  // Both "duplicate" and "stamp" occur: the earlier, more specific rule wins.
+  EXPECT_EQ(dropKeyOf("duplicate stamp 12.5", rules), "timestamp_duplicate");
+  EXPECT_EQ(dropKeyOf("stamp in the future", rules), "timestamp");
+  EXPECT_EQ(dropKeyOf("empty cloud", rules), "empty");
+  // Case matters, and a reason no rule names is "rejected".
+  EXPECT_EQ(dropKeyOf("Empty cloud", rules), "rejected");
+  EXPECT_EQ(dropKeyOf("", rules), "rejected");
+  EXPECT_EQ(dropKeyOf("anything", {}), "rejected");
 }
