@@ -251,7 +251,7 @@ ScenarioOptions parseRoot(const YAML::Node& root) {
 }  // namespace
 
 FaultKind faultKindFromString(const std::string& n) {
-  static constexpr FaultKind kinds[] = {
+  constexpr FaultKind kinds[] = {
       FaultKind::Dropout, FaultKind::Fog,        FaultKind::Darkness, FaultKind::Glare,
       FaultKind::Blur,    FaultKind::Occlusion,  FaultKind::Frozen,   FaultKind::NoiseBurst,
       FaultKind::BiasJump, FaultKind::TimeOffset, FaultKind::Crowd};
