@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <memory>
 
 namespace dynamic_fusion_slam {
 namespace core {
@@ -140,6 +141,46 @@ struct AnchoredFunctor {
   }
 };
 
+/// Pose factors read only the pose head of each node block (kNodeP, kNodeQ: the first
+/// kPoseHead doubles). Differentiating them over the whole block gave every residual Jets of
+/// 16 (one block) or 32 (two blocks) derivatives, 9 of them per block always zero. This cost
+/// function keeps the blocks' size of 16 for the graph and the marginalisation, runs the pose
+/// functor's autodiff over the heads only (7 or 14 derivatives) on the same block pointers,
+/// and writes the heads' Jacobians into the full ones, the columns of velocity and biases zero.
+constexpr int kPoseHead = kNodeQ + 4;
+static_assert(kNodeP == 0 && kNodeQ == 3 && kNodeV == kPoseHead, "the pose heads the node block");
+
+template <int kResiduals, int kBlocks>
+class PoseHeadCost : public ceres::CostFunction {
+ public:
+  /// Takes @p head_cost: an autodiff cost over @p kBlocks parameter blocks of kPoseHead.
+  explicit PoseHeadCost(ceres::CostFunction* head_cost) : head_(head_cost) {
+    set_num_residuals(kResiduals);
+    for (int k = 0; k < kBlocks; ++k) mutable_parameter_block_sizes()->push_back(kNodeSize);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (!jacobians) return head_->Evaluate(parameters, residuals, nullptr);
+    double head_jacobians[kBlocks][kResiduals * kPoseHead];
+    double* head_ptrs[kBlocks];
+    for (int k = 0; k < kBlocks; ++k) head_ptrs[k] = jacobians[k] ? head_jacobians[k] : nullptr;
+    if (!head_->Evaluate(parameters, residuals, head_ptrs)) return false;
+    for (int k = 0; k < kBlocks; ++k) {
+      if (!jacobians[k]) continue;
+      for (int r = 0; r < kResiduals; ++r) {
+        double* row = jacobians[k] + r * kNodeSize;
+        for (int c = 0; c < kPoseHead; ++c) row[c] = head_jacobians[k][r * kPoseHead + c];
+        for (int c = kPoseHead; c < kNodeSize; ++c) row[c] = 0.0;
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::unique_ptr<ceres::CostFunction> head_;
+};
+
 struct MotionFunctor {
   double dt;
   double inv_sp, inv_sr, inv_sv, inv_sbg, inv_sba;
@@ -243,7 +284,8 @@ ceres::CostFunction* makeRelativePoseFactor(const Pose3& Z, const Mat6& covarian
   f->qz = Eigen::Quaterniond(Z.linear()).normalized();
   f->tz = Z.translation();
   f->sqrt_info = S;
-  return new ceres::AutoDiffCostFunction<RelativeFunctor, 6, kNodeSize, kNodeSize>(f);
+  return new PoseHeadCost<6, 2>(
+      new ceres::AutoDiffCostFunction<RelativeFunctor, 6, kPoseHead, kPoseHead>(f));
 }
 
 ceres::CostFunction* makeAnchoredPoseFactor(const Pose3& T_anchor, const Pose3& Z,
@@ -256,7 +298,7 @@ ceres::CostFunction* makeAnchoredPoseFactor(const Pose3& T_anchor, const Pose3& 
   f->qa = Eigen::Quaterniond(T_anchor.linear()).normalized();
   f->pa = T_anchor.translation();
   f->sqrt_info = S;
-  return new ceres::AutoDiffCostFunction<AnchoredFunctor, 6, kNodeSize>(f);
+  return new PoseHeadCost<6, 1>(new ceres::AutoDiffCostFunction<AnchoredFunctor, 6, kPoseHead>(f));
 }
 
 ceres::CostFunction* makeMotionModelFactor(double dt, const MotionModelSigmas& s) {

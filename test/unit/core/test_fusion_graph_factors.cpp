@@ -245,3 +245,37 @@ TEST(GraphFactors, MotionModelAndVelocityDecay) {
   d->Evaluate(p, rd.data(), nullptr);
   EXPECT_NEAR(rd.x(), 0.5 * a.velocity.x() / 0.1, 1e-12);
 }
+
+TEST(GraphFactors, PoseFactorsDifferentiateThePoseHeadOnly) {
+  // The pose factors' Jacobians over a node's velocity and biases are exactly zero, and one
+  // block's Jacobian can be asked for alone (Ceres does so for a block held constant).
+  const NavState a = someState(0.0, 0.1), b = someState(0.1, 0.3);
+  Pose3 Z = a.pose.inverse() * b.pose;
+  Z.translation() += Vec3(0.02, -0.01, 0.03);
+  std::unique_ptr<ceres::CostFunction> rel(makeRelativePoseFactor(Z, Mat6::Identity() * 1e-3));
+  NodeBlock xa = packNode(a), xb = packNode(b);
+  const double* p[] = {xa.data(), xb.data()};
+  using Jac = Eigen::Matrix<double, 6, kNodeSize, Eigen::RowMajor>;
+  Jac Ja = Jac::Constant(7.0), Jb = Jac::Constant(7.0), Jb_alone = Jac::Constant(7.0);
+  double* both[] = {Ja.data(), Jb.data()};
+  double* only_b[] = {nullptr, Jb_alone.data()};
+  Eigen::Matrix<double, 6, 1> r, r_alone, r_plain;
+  ASSERT_TRUE(rel->Evaluate(p, r.data(), both));
+  ASSERT_TRUE(rel->Evaluate(p, r_alone.data(), only_b));
+  ASSERT_TRUE(rel->Evaluate(p, r_plain.data(), nullptr));
+  EXPECT_EQ(Ja.rightCols<kNodeSize - kNodeV>().norm(), 0.0);
+  EXPECT_EQ(Jb.rightCols<kNodeSize - kNodeV>().norm(), 0.0);
+  EXPECT_GT(Ja.leftCols<kNodeV>().norm(), 0.0);
+  EXPECT_EQ((Jb_alone - Jb).norm(), 0.0);
+  EXPECT_EQ((r_alone - r).norm(), 0.0);
+  EXPECT_LT((r_plain - r).norm(), 1e-12);  // evaluated in doubles, not Jets
+  std::unique_ptr<ceres::CostFunction> anc(makeAnchoredPoseFactor(a.pose, Z, Mat6::Identity()));
+  ASSERT_EQ(anc->parameter_block_sizes().size(), 1u);
+  EXPECT_EQ(anc->parameter_block_sizes()[0], kNodeSize);
+  Jac J1 = Jac::Constant(7.0);
+  double* one[] = {J1.data()};
+  const double* p1[] = {xb.data()};
+  ASSERT_TRUE(anc->Evaluate(p1, r.data(), one));
+  EXPECT_EQ(J1.rightCols<kNodeSize - kNodeV>().norm(), 0.0);
+  EXPECT_GT(J1.leftCols<kNodeV>().norm(), 0.0);
+}
