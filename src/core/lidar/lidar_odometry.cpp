@@ -44,6 +44,7 @@ std::string LidarOdometryOptions::validate() const {
     s << "max_correction_* must be > 0; ";
   }
   if (!(max_time_gap > 0.0)) s << "max_time_gap must be > 0; ";
+  if (!(max_bridged_gap >= 0.0) || !std::isfinite(max_bridged_gap)) s << "max_bridged_gap must be finite and >= 0; ";
   if (!(scan_voxel >= 0.0)) s << "scan_voxel must be >= 0; ";
   if (!(fine_start_min_inlier_fraction >= 0.0 && fine_start_min_inlier_fraction <= 1.0)) {
     s << "fine_start_min_inlier_fraction must be in [0, 1]; ";
@@ -178,9 +179,17 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
       appendNote(&r.note, "prediction not a finite rigid transform: ignored");
     }
   }
-  if (!have_guess && initialised_ && have_velocity_ && dt < opt_.max_time_gap && last_dt_ > 0.0) {
+  // A gap the sweeps dropped out of (see max_bridged_gap) is bridged at constant velocity.
+  const bool bridged = !have_guess && initialised_ && have_velocity_ && last_dt_ > 0.0 &&
+                       dt >= opt_.max_time_gap && dt <= opt_.max_bridged_gap;
+  if (!have_guess && initialised_ && have_velocity_ && last_dt_ > 0.0 && (dt < opt_.max_time_gap || bridged)) {
     guess = scaleMotion(last_rel_, dt / last_dt_);
     have_guess = true;
+  }
+  if (bridged) {
+    std::ostringstream s;
+    s << "gap of " << dt << " s bridged at the last step's velocity";
+    appendNote(&r.note, s.str());
   }
   if (initialised_ && imu != nullptr && prediction == nullptr) {
     SweepMotion gap;
@@ -256,11 +265,12 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
   const auto t3 = Clock::now();
   const Pose3 initial = pose_ * guess;
   const bool good_guess = have_guess && (prediction != nullptr || have_velocity_);
-  auto plausible = [&](const RegistrationResult& reg) {
-    const Pose3 corr = initial.inverse() * reg.T_target_source;
+  auto plausibleFrom = [&](const RegistrationResult& reg, const Pose3& from) {
+    const Pose3 corr = from.inverse() * reg.T_target_source;
     return reg.ok && isRigid(reg.T_target_source) && corr.translation().norm() <= opt_.max_correction_translation &&
            logSO3(corr.linear()).norm() <= opt_.max_correction_rotation_deg * M_PI / 180.0;
   };
+  auto plausible = [&](const RegistrationResult& reg) { return plausibleFrom(reg, initial); };
   if (opt_.fine_start_with_guess && good_guess) {
     RegistrationOptions fine = opt_.registration;
     fine.initial_correspondence_distance = fine.max_correspondence_distance;
@@ -319,12 +329,28 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
     init_scan_ = OrganizedScan();
     init_imu_.clear();
   }
+  Pose3 start = initial;
+  if (bridged) {
+    // The robot may have stopped during the gap: registered from the standstill guess
+    // (rotation kept) as well; a guess metres off slides into a wrong minimum of the map
+    // rather than failing, so the result with the larger inlier share is kept.
+    Pose3 standstill = guess;
+    standstill.translation().setZero();
+    const RegistrationResult still = registerFeatures(feats, map_.map(), pose_ * standstill, opt_.registration);
+    std::ostringstream s;
+    s << "inlier share bridged " << r.registration.inlier_ratio << ", from standstill " << still.inlier_ratio;
+    if (plausibleFrom(still, pose_ * standstill) &&
+        (!plausible(r.registration) || still.inlier_ratio > r.registration.inlier_ratio)) {
+      r.registration = still;
+      start = pose_ * standstill;
+      s << ": registered from standstill";
+    }
+    appendNote(&r.note, s.str());
+  }
   r.timing.registration_ms = msSince(t3);
   if (!r.registration.ok) return invalid(r, "registration failed: " + r.registration.reason);
   const Pose3 T = r.registration.T_target_source;
-  const Pose3 corr = initial.inverse() * T;
-  if (!isRigid(T) || corr.translation().norm() > opt_.max_correction_translation ||
-      logSO3(corr.linear()).norm() > opt_.max_correction_rotation_deg * M_PI / 180.0) {
+  if (!plausibleFrom(r.registration, start)) {
     return invalid(r, "registration moved implausibly far from the guess");
   }
   if (!r.registration.covariance.allFinite()) return invalid(r, "non-finite covariance");

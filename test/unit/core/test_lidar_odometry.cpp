@@ -426,3 +426,75 @@ TEST(LidarOdometrySequence, FineStartFallsBackToCoarseToFineOnABadGuess) {
     }
   }
 }
+
+namespace {
+struct GapResult {
+  bool valid = false;     ///< the first sweep after the gap was registered
+  double error = 0.0;     ///< [m] its position error against the truth
+  std::string note;
+};
+/// 0.8 m/s along x and 0.1 rad/s of yaw for 10 sweeps, then no sweep for @p gap seconds (a
+/// dropout), then one sweep; the sensor moves on through the gap, or stands still from the gap
+/// on when @p stop. @p max_bridged_gap as LidarOdometryOptions.
+GapResult runGap(double gap, bool stop, double max_bridged_gap) {
+  const auto world = dfs_test::roomWorld();
+  dfs_test::SensorModel s;
+  s.noise = 0.003;
+  const double t_stop = 1.0;
+  auto truth = [&](double t) {
+    const double tm = stop ? std::min(t, t_stop) : t;
+    return dfs_test::makePose(-3.0 + 0.8 * tm, -1.0, 0.0, 0.1 * tm);
+  };
+  LidarOdometryOptions o;
+  o.max_bridged_gap = max_bridged_gap;
+  LidarOdometry odo(o);
+  Pose3 first_end = Pose3::Identity();
+  GapResult out;
+  for (int k = 0; k < 11; ++k) {
+    const double t0 = k < 10 ? 0.1 * k : 0.9 + gap;
+    s.seed = 60 + k;
+    const auto sw = dfs_test::simulateSweep(world, s, [&](double tau) { return truth(t0 + tau); }, t0);
+    const LidarResult r = odo.process(sw);
+    const double t_end = t0 + 0.1 * 1799 / 1800;
+    if (k == 0) {
+      first_end = truth(t_end);
+      continue;
+    }
+    if (k < 10) {
+      EXPECT_TRUE(r.valid) << k << ": " << r.reason;
+      continue;
+    }
+    out.valid = r.valid;
+    out.note = r.note + (r.valid ? "" : " / " + r.reason);
+    out.error = ((first_end.inverse() * truth(t_end)).inverse() * r.pose_odom).translation().norm();
+  }
+  return out;
+}
+}  // namespace
+
+TEST(LidarOdometrySequence, GapsAreBridgedAtTheLastVelocity) {
+  // After a 2.5 s dropout the sensor is 2 m further on. Bridged at the last step's velocity the
+  // first sweep registers to the old map within centimetres; from the standstill guess (the
+  // rule before, max_bridged_gap 0) it is 2 m off, beyond what the registration can pull in.
+  const GapResult bridged = runGap(2.5, false, 5.0);
+  const GapResult before = runGap(2.5, false, 0.0);
+  std::printf("2.5 s gap: bridged %s error %.3f m (%s); standstill guess %s error %.3f m (%s)\n",
+              bridged.valid ? "valid" : "invalid", bridged.error, bridged.note.c_str(),
+              before.valid ? "valid" : "invalid", before.error, before.note.c_str());
+  ASSERT_TRUE(bridged.valid) << bridged.note;
+  EXPECT_LT(bridged.error, 0.03) << bridged.note;
+  EXPECT_NE(bridged.note.find("bridged"), std::string::npos) << bridged.note;
+  EXPECT_TRUE(!before.valid || before.error > 0.3) << before.note;
+}
+
+TEST(LidarOdometrySequence, TheStandstillGuessWinsAfterAGapTheSensorStoodStillIn) {
+  // The sensor stopped when the sweeps dropped out: the bridged guess is 2 m ahead of it and
+  // its registration slides into a wrong minimum with few inliers (0.27 against 0.72 here);
+  // the standstill guess's is kept. The sweep was deskewed at the bridged velocity (8 cm over
+  // the sweep, wrongly), which costs about 4 cm.
+  const GapResult r = runGap(2.5, true, 5.0);
+  std::printf("2.5 s gap, stopped: %s error %.3f m (%s)\n", r.valid ? "valid" : "invalid", r.error, r.note.c_str());
+  ASSERT_TRUE(r.valid) << r.note;
+  EXPECT_LT(r.error, 0.06) << r.note;
+  EXPECT_NE(r.note.find("from standstill"), std::string::npos) << r.note;
+}

@@ -78,5 +78,7 @@ TEST(LidarParameters, ReconfigureIsCleanedAndAcceptedByTheCore) {
   EXPECT_DOUBLE_EQ(lo.deskew_accel_gain, d.deskew_accel_gain);
   EXPECT_EQ(lo.imu_velocity_guess, d.imu_velocity_guess);
   EXPECT_EQ(lo.fine_start_with_guess, d.fine_start_with_guess);
+  EXPECT_DOUBLE_EQ(LidarConfig::__getDefault__().max_bridged_gap, d.max_bridged_gap);
+  EXPECT_DOUBLE_EQ(lo.max_bridged_gap, c.max_bridged_gap);
   EXPECT_DOUBLE_EQ(lo.fine_start_min_inlier_fraction, d.fine_start_min_inlier_fraction);
 }

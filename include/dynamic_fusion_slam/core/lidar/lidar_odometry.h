@@ -43,6 +43,15 @@ struct LidarOdometryOptions {
   double max_correction_translation = 2.0;  ///< [m] solution this far from the guess: rejected
   double max_correction_rotation_deg = 30.0;  ///< [deg]
   double max_time_gap = 1.0;            ///< [s] longer gap: constant-velocity guess reset to 0
+  /// A gap between max_time_gap and this long (the sweeps dropped out) after continuous
+  /// sweeps is bridged at the motion of the last step before it (constant twist, scaled to the
+  /// gap; the gyro's rotation instead when the IMU samples cover the gap). Registered from
+  /// the standstill guess instead, the first sweep after a 3 s dropout at 1 m/s slid into the
+  /// old map's nearest minimum (9 cm for 3 m) and the next ones slipped back 0.2-0.3 m each.
+  /// The sweep is registered from the standstill guess as well (the robot may have stopped;
+  /// a guess metres off slides into a wrong minimum rather than failing) and the plausible
+  /// result with the larger inlier share is kept. 0: never bridged.
+  double max_bridged_gap = 5.0;
   /// With a motion guess (prediction or constant velocity) register at the final gates from
   /// the first iteration (no coarse stage); the coarse-to-fine schedule runs again when that
   /// fails, moves implausibly far, or keeps fewer inliers than fine_start_min_inlier_fraction
