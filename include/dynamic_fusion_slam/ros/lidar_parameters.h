@@ -28,7 +28,9 @@ struct LidarNodeletOptions {
   double sweep_period = 0.1;             ///< [s] one revolution (time recovery)
   bool clockwise = true;                 ///< rotation seen from above (Velodyne/Ouster: true)
   bool use_imu = true;                   ///< buffer imu/data for deskew and the rotation guess
-  double imu_buffer = 1.0;               ///< [s] of IMU kept
+  /// [s] of IMU kept, at least (the front-end's lidarImuBufferSeconds(), max_bridged_gap +
+  /// max_time_gap, when longer: a dropout is bridged with the gyro over all of it)
+  double imu_buffer = 1.0;
   int queue_size = 5;                    ///< points_raw subscriber queue [messages]
   double tf_timeout = 0.5;               ///< [s] wait for base <- lidar on /tf_static
   double max_absurd_share = 0.5;         ///< share of out-of-range returns above: sweep dropped

@@ -4,8 +4,10 @@
 
 #include <pcl/common/transforms.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace dynamic_fusion_slam {
@@ -14,6 +16,8 @@ namespace lidar {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+constexpr double kBridgeStampTolerance = 0.02;  ///< [s] IMU coverage of a bridged gap's ends
+constexpr double kBridgeMaxImuInterval = 0.1;   ///< [s] longest hole in it
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -45,6 +49,9 @@ std::string LidarOdometryOptions::validate() const {
   }
   if (!(max_time_gap > 0.0)) s << "max_time_gap must be > 0; ";
   if (!(max_bridged_gap >= 0.0) || !std::isfinite(max_bridged_gap)) s << "max_bridged_gap must be finite and >= 0; ";
+  if (!(gap_min_inlier_fraction >= 0.0 && gap_min_inlier_fraction <= 1.0)) {
+    s << "gap_min_inlier_fraction must be in [0, 1]; ";
+  }
   if (!(scan_voxel >= 0.0)) s << "scan_voxel must be >= 0; ";
   if (!(fine_start_min_inlier_fraction >= 0.0 && fine_start_min_inlier_fraction <= 1.0)) {
     s << "fine_start_min_inlier_fraction must be in [0, 1]; ";
@@ -66,6 +73,16 @@ std::string LidarOdometry::setOptions(const LidarOdometryOptions& opt) {
   map_.setOptions(opt.map);
   return "";
 }
+
+double LidarOdometry::imuNeededFrom() const {
+  return initialised_ ? last_t_end_ - opt_.max_time_gap : -std::numeric_limits<double>::infinity();
+}
+
+double lidarImuBufferSeconds(const LidarOdometryOptions& o) {
+  return std::max(1.0, o.max_bridged_gap + o.max_time_gap);
+}
+
+double LidarOdometry::imuBufferSeconds() const { return lidarImuBufferSeconds(opt_); }
 
 void LidarOdometry::reset() {
   map_.reset();
@@ -95,6 +112,37 @@ bool meanAccel(const std::vector<ImuSample>& imu, double t0, double t1, const Ma
   }
   if (n == 0) return false;
   *mean = R * (sum / n);
+  return true;
+}
+/// The LiDAR's motion over a gap [t0, t1] at the constant LiDAR-frame velocity @p v along the
+/// path the gyro of @p imu (IMU frame, rotated by @p R_lidar_imu) turned through. False unless
+/// finite samples cover the whole gap (within @p tolerance at either end) with no hole longer
+/// than @p max_interval: a gyro rate held across a hole turns its noise into degrees.
+bool bridgeGap(const std::vector<ImuSample>& imu, double t0, double t1, const Mat3& R_lidar_imu, const Vec3& v,
+               double tolerance, double max_interval, Pose3* out) {
+  Mat3 R = Mat3::Identity();
+  Vec3 p = Vec3::Zero();
+  double t = t0;
+  bool started = false;
+  for (const auto& s : imu) {
+    if (!s.gyro.allFinite() || s.t <= t0 - tolerance) continue;
+    if (!started && s.t > t0 + tolerance) return false;
+    started = true;
+    const double step = std::min(s.t, t1) - t;
+    if (step > max_interval) return false;
+    if (step > 0.0) {
+      // Midpoint: half the step's rotation before the translation, half after.
+      const Mat3 half = expSO3(R_lidar_imu * s.gyro * (0.5 * step));
+      R = R * half;
+      p += R * v * step;
+      R = R * half;
+      t += step;
+    }
+    if (s.t >= t1) break;
+  }
+  if (!started || t < t1 - tolerance) return false;
+  out->linear() = R;
+  out->translation() = p;
   return true;
 }
 }  // namespace
@@ -179,19 +227,25 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
       appendNote(&r.note, "prediction not a finite rigid transform: ignored");
     }
   }
-  // A gap the sweeps dropped out of (see max_bridged_gap) is bridged at constant velocity.
-  const bool bridged = !have_guess && initialised_ && have_velocity_ && last_dt_ > 0.0 &&
-                       dt >= opt_.max_time_gap && dt <= opt_.max_bridged_gap;
-  if (!have_guess && initialised_ && have_velocity_ && last_dt_ > 0.0 && (dt < opt_.max_time_gap || bridged)) {
+  if (!have_guess && initialised_ && have_velocity_ && dt < opt_.max_time_gap && last_dt_ > 0.0) {
     guess = scaleMotion(last_rel_, dt / last_dt_);
     have_guess = true;
   }
-  if (bridged) {
+  // A gap the sweeps dropped out of (see max_bridged_gap): at the last step's velocity along
+  // the gyro's path, when the IMU covers all of it.
+  bool bridged = false;
+  if (!have_guess && initialised_ && have_velocity_ && last_dt_ > 0.0 && imu != nullptr &&
+      dt >= opt_.max_time_gap && dt <= opt_.max_bridged_gap) {
+    const Vec3 v = last_rel_.translation() / last_dt_;
+    bridged = bridgeGap(*imu, last_t_end_, t_end, opt_.R_lidar_imu, v, kBridgeStampTolerance,
+                        kBridgeMaxImuInterval, &guess);
+    have_guess = bridged;
     std::ostringstream s;
-    s << "gap of " << dt << " s bridged at the last step's velocity";
+    s << "gap of " << dt << " s "
+      << (bridged ? "bridged at the last step's velocity along the gyro's path" : "not bridged (the IMU does not cover it)");
     appendNote(&r.note, s.str());
   }
-  if (initialised_ && imu != nullptr && prediction == nullptr) {
+  if (initialised_ && imu != nullptr && prediction == nullptr && !bridged) {
     SweepMotion gap;
     std::string imu_why;
     if (SweepMotion::fromImu(*imu, last_t_end_, dt, opt_.R_lidar_imu, guess.translation(), &gap, &imu_why)) {
@@ -348,6 +402,27 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
     appendNote(&r.note, s.str());
   }
   r.timing.registration_ms = msSince(t3);
+  if (dt >= opt_.max_time_gap && opt_.gap_min_inlier_fraction > 0.0 && last_inlier_ratio_ > 0.0 &&
+      !(r.registration.ok && r.registration.inlier_ratio >= opt_.gap_min_inlier_fraction * last_inlier_ratio_)) {
+    // Lost after a gap (see gap_min_inlier_fraction): a new map from this sweep, at the guess.
+    std::ostringstream s;
+    s << "lost after a gap: " << dt << " s, inlier share " << r.registration.inlier_ratio << " against "
+      << last_inlier_ratio_ << " before it; local map restarted, no measurement";
+    const Pose3 restart = pose_ * guess;
+    map_.reset();
+    if (!map_.addKeyframe(restart, feats)) return invalid(r, "map restart after a gap refused the features");
+    pose_ = restart;
+    last_stamp_ = sweep.stamp;
+    last_t_end_ = t_end;
+    have_velocity_ = false;
+    last_inlier_ratio_ = -1.0;
+    r.map_initialised = true;
+    r.keyframe_added = true;
+    r.reason = s.str();
+    r.pose_odom = pose_;
+    r.timing.total_ms = msSince(t0);
+    return r;
+  }
   if (!r.registration.ok) return invalid(r, "registration failed: " + r.registration.reason);
   const Pose3 T = r.registration.T_target_source;
   if (!plausibleFrom(r.registration, start)) {

@@ -47,7 +47,7 @@ void Pipeline::addImu(const ImuSample& sample) {
   if (sample.gyro.allFinite() && std::isfinite(sample.t) &&
       (lidar_imu_.empty() || sample.t > lidar_imu_.back().t)) {
     lidar_imu_.push_back(sample);
-    while (lidar_imu_.size() > 2 && lidar_imu_.front().t < sample.t - 1.0) lidar_imu_.pop_front();
+    while (lidar_imu_.size() > 2 && lidar_imu_.front().t < sample.t - lidar_imu_seconds_) lidar_imu_.pop_front();
   }
   std::string why;
   if (!estimator_->addImu(sample, &why)) {
@@ -140,6 +140,7 @@ std::string Pipeline::setLidarOdometry(std::unique_ptr<lidar::LidarOdometry> lo,
   const std::string err = lo->setOptions(o);
   if (!err.empty()) return err;
   lidar_ = std::move(lo);
+  lidar_imu_seconds_ = lidar_->imuBufferSeconds();
   T_base_lidar_ = T_base_lidar;
   return "";
 }
@@ -153,7 +154,10 @@ lidar::LidarResult Pipeline::addLidarSweep(const lidar::LidarSweep& sweep) {
     return r;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<ImuSample> imu(lidar_imu_.begin(), lidar_imu_.end());
+  const double from = lidar_->imuNeededFrom();
+  const std::vector<ImuSample> imu(
+      std::find_if(lidar_imu_.begin(), lidar_imu_.end(), [from](const ImuSample& s) { return s.t >= from; }),
+      lidar_imu_.end());
   lidar::LidarResult r = lidar_->process(sweep, imu.empty() ? nullptr : &imu);
   const double frontend_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

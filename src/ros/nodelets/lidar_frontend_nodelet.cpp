@@ -32,6 +32,7 @@
 
 #include <boost/make_shared.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -91,6 +92,7 @@ class LidarFrontendNodelet : public nodelet::Nodelet {
   ros::Timer timer_;
 
   long sweeps_ = 0, published_ = 0, valid_ = 0, imu_count_ = 0;
+  long map_restarts_ = 0;  ///< local map restarted after a gap (LiDAR lost, "lost after a gap")
   ros::Time last_stamp_;
   core::lidar::LidarResult last_;
   conversions::CloudFields last_fields_;
@@ -210,7 +212,8 @@ void LidarFrontendNodelet::imuCb(const sensor_msgs::Imu::ConstPtr& msg) {
   s.accel = it->second * s.accel;
   imu_.push_back(s);
   ++imu_count_;
-  while (imu_.size() > 2 && imu_.front().t < s.t - options_.imu_buffer) imu_.pop_front();
+  const double keep = std::max(options_.imu_buffer, lo_->imuBufferSeconds());
+  while (imu_.size() > 2 && imu_.front().t < s.t - keep) imu_.pop_front();
 }
 
 void LidarFrontendNodelet::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg) {
@@ -266,13 +269,23 @@ void LidarFrontendNodelet::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg
     lo_options_.want_registered_scan = want_scan;
     lo_->setOptions(lo_options_);
   }
-  const std::vector<core::ImuSample> imu(imu_.begin(), imu_.end());
+  const double from = lo_->imuNeededFrom();
+  const std::vector<core::ImuSample> imu(
+      std::find_if(imu_.begin(), imu_.end(), [from](const core::ImuSample& s) { return s.t >= from; }),
+      imu_.end());
   const core::lidar::LidarResult r = lo_->process(sweep, imu.empty() ? nullptr : &imu);
   last_ = r;
   if (!r.valid && !r.map_initialised) return drop(dropKey(r.reason), r.reason);
   last_stamp_ = stamp;
   publishClouds(msg->header, r);
-  if (!r.valid) return;  // first sweep: the map exists now, no motion yet
+  if (!r.valid) {  // first sweep, or lost after a gap: the map exists (again), no motion yet
+    if (r.reason.rfind("lost after a gap", 0) == 0) {
+      ++map_restarts_;
+      NODELET_WARN_THROTTLE(options_.warn_throttle, "lidar: %s", r.reason.c_str());
+    }
+    updater_->update();
+    return;
+  }
   const core::SensorMeasurement m = core::lidar::toBodyFrame(r.measurement, T_base_lidar_);
   if (!m.pose.matrix().allFinite() || !m.covariance.allFinite())
     return drop("non_finite", "front-end produced a non-finite measurement");
@@ -313,7 +326,10 @@ void LidarFrontendNodelet::timerCb(const ros::TimerEvent&) {
 void LidarFrontendNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   const core::QualityFigures& q = last_.measurement.quality;
   if (lidar_frame_.empty()) stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "waiting for sweeps / TF");
-  else if (last_.valid || last_.map_initialised) stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
+  else if (last_.valid) stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
+  else if (last_.map_initialised && !last_.reason.empty() && last_.reason.rfind("first sweep", 0) != 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, last_.reason);
+  else if (last_.map_initialised) stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
   else stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no valid motion: " + last_.reason);
   if (last_.valid && q.degeneracy > 0.5)
     stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "degenerate geometry");
@@ -322,6 +338,7 @@ void LidarFrontendNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   stat.addf("sweeps", "%ld", sweeps_);
   stat.addf("published", "%ld", published_);
   stat.addf("valid", "%ld", valid_);
+  stat.addf("map_restarts", "%ld", map_restarts_);
   stat.addf("imu_samples", "%ld", imu_count_);
   stat.addf("input_points", "%zu", last_.preprocess.input_points);
   stat.addf("kept_points", "%zu", last_.preprocess.kept_points);

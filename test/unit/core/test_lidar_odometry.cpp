@@ -431,30 +431,48 @@ namespace {
 struct GapResult {
   bool valid = false;     ///< the first sweep after the gap was registered
   double error = 0.0;     ///< [m] its position error against the truth
+  double rot_error = 0.0; ///< [deg] its rotation error
+  bool restarted = false; ///< it restarted the local map instead (lost after the gap)
+  bool next_valid = false;  ///< the sweep after it was registered
   std::string note;
 };
+enum class GapImu { None, Full, Hole };
 /// 0.8 m/s along x and 0.1 rad/s of yaw for 10 sweeps, then no sweep for @p gap seconds (a
 /// dropout), then one sweep; the sensor moves on through the gap, or stands still from the gap
-/// on when @p stop. @p max_bridged_gap as LidarOdometryOptions.
-GapResult runGap(double gap, bool stop, double max_bridged_gap) {
+/// on when @p stop. Gyro at 200 Hz (LiDAR frame = IMU frame) as @p imu says: none, all of it,
+/// or all but 0.5 s in the middle of the gap. @p max_bridged_gap as LidarOdometryOptions.
+/// @p jump_y [m]: the sensor is displaced sideways by that much during the gap (no guess
+/// knows it). One more sweep 0.1 s after the one after the gap.
+GapResult runGap(double gap, bool stop, double max_bridged_gap, GapImu imu_mode = GapImu::Full,
+                 double jump_y = 0.0) {
   const auto world = dfs_test::roomWorld();
   dfs_test::SensorModel s;
   s.noise = 0.003;
-  const double t_stop = 1.0;
+  const double t_stop = 1.0, yaw_rate = 0.1;
   auto truth = [&](double t) {
     const double tm = stop ? std::min(t, t_stop) : t;
-    return dfs_test::makePose(-3.0 + 0.8 * tm, -1.0, 0.0, 0.1 * tm);
+    return dfs_test::makePose(-3.0 + 0.8 * tm, -1.0 + (t > 1.0 ? jump_y : 0.0), 0.0, yaw_rate * tm);
   };
   LidarOdometryOptions o;
   o.max_bridged_gap = max_bridged_gap;
   LidarOdometry odo(o);
+  const double hole_start = 1.0 + 0.5 * gap - 0.25;
+  std::vector<ImuSample> imu;
+  for (double t = -0.05; t < 1.0 + gap + 0.2; t += 0.005) {
+    if (imu_mode == GapImu::Hole && t > hole_start && t < hole_start + 0.5) continue;
+    ImuSample m;
+    m.t = t;
+    m.gyro = Vec3(0, 0, stop && t > t_stop ? 0.0 : yaw_rate);
+    m.accel = Vec3(0, 0, 9.81);
+    imu.push_back(m);
+  }
   Pose3 first_end = Pose3::Identity();
   GapResult out;
-  for (int k = 0; k < 11; ++k) {
-    const double t0 = k < 10 ? 0.1 * k : 0.9 + gap;
+  for (int k = 0; k < 12; ++k) {
+    const double t0 = k < 10 ? 0.1 * k : 0.9 + gap + 0.1 * (k - 10);
     s.seed = 60 + k;
     const auto sw = dfs_test::simulateSweep(world, s, [&](double tau) { return truth(t0 + tau); }, t0);
-    const LidarResult r = odo.process(sw);
+    const LidarResult r = odo.process(sw, imu_mode == GapImu::None ? nullptr : &imu);
     const double t_end = t0 + 0.1 * 1799 / 1800;
     if (k == 0) {
       first_end = truth(t_end);
@@ -464,37 +482,79 @@ GapResult runGap(double gap, bool stop, double max_bridged_gap) {
       EXPECT_TRUE(r.valid) << k << ": " << r.reason;
       continue;
     }
+    if (k == 11) {
+      out.next_valid = r.valid;
+      continue;
+    }
     out.valid = r.valid;
+    out.restarted = r.map_initialised;
     out.note = r.note + (r.valid ? "" : " / " + r.reason);
-    out.error = ((first_end.inverse() * truth(t_end)).inverse() * r.pose_odom).translation().norm();
+    const Pose3 e = (first_end.inverse() * truth(t_end)).inverse() * r.pose_odom;
+    out.error = e.translation().norm();
+    out.rot_error = logSO3(e.linear()).norm() * 180.0 / M_PI;
   }
   return out;
 }
 }  // namespace
 
-TEST(LidarOdometrySequence, GapsAreBridgedAtTheLastVelocity) {
-  // After a 2.5 s dropout the sensor is 2 m further on. Bridged at the last step's velocity the
-  // first sweep registers to the old map within centimetres; from the standstill guess (the
-  // rule before, max_bridged_gap 0) it is 2 m off, beyond what the registration can pull in.
-  const GapResult bridged = runGap(2.5, false, 5.0);
+TEST(LidarOdometrySequence, GapsAreBridgedAtTheLastVelocityAlongTheGyrosPath) {
+  // After a 2.5 s dropout the sensor is 2 m further on and turned 14 degrees. Bridged at the
+  // last step's velocity along the gyro's path the first sweep registers to the old map within
+  // centimetres; from the standstill guess (the rule before, max_bridged_gap 0) it is 2 m off,
+  // beyond what the registration can pull in.
+  const GapResult bridged = runGap(2.5, false, 10.0);
   const GapResult before = runGap(2.5, false, 0.0);
-  std::printf("2.5 s gap: bridged %s error %.3f m (%s); standstill guess %s error %.3f m (%s)\n",
-              bridged.valid ? "valid" : "invalid", bridged.error, bridged.note.c_str(),
+  std::printf("2.5 s gap: bridged %s error %.3f m %.2f deg (%s); standstill guess %s error %.3f m (%s)\n",
+              bridged.valid ? "valid" : "invalid", bridged.error, bridged.rot_error, bridged.note.c_str(),
               before.valid ? "valid" : "invalid", before.error, before.note.c_str());
   ASSERT_TRUE(bridged.valid) << bridged.note;
   EXPECT_LT(bridged.error, 0.03) << bridged.note;
-  EXPECT_NE(bridged.note.find("bridged"), std::string::npos) << bridged.note;
+  EXPECT_LT(bridged.rot_error, 0.3) << bridged.note;
+  EXPECT_NE(bridged.note.find("bridged at the last step's velocity"), std::string::npos) << bridged.note;
   EXPECT_TRUE(!before.valid || before.error > 0.3) << before.note;
 }
 
 TEST(LidarOdometrySequence, TheStandstillGuessWinsAfterAGapTheSensorStoodStillIn) {
   // The sensor stopped when the sweeps dropped out: the bridged guess is 2 m ahead of it and
-  // its registration slides into a wrong minimum with few inliers (0.27 against 0.72 here);
-  // the standstill guess's is kept. The sweep was deskewed at the bridged velocity (8 cm over
-  // the sweep, wrongly), which costs about 4 cm.
-  const GapResult r = runGap(2.5, true, 5.0);
-  std::printf("2.5 s gap, stopped: %s error %.3f m (%s)\n", r.valid ? "valid" : "invalid", r.error, r.note.c_str());
+  // its registration slides into a wrong minimum with few inliers; the standstill guess's is
+  // kept. The sweep was deskewed at the bridged velocity (8 cm over the sweep, wrongly), which
+  // costs a few centimetres.
+  const GapResult r = runGap(2.5, true, 10.0);
+  std::printf("2.5 s gap, stopped: %s error %.3f m %.2f deg (%s)\n", r.valid ? "valid" : "invalid", r.error,
+              r.rot_error, r.note.c_str());
   ASSERT_TRUE(r.valid) << r.note;
   EXPECT_LT(r.error, 0.06) << r.note;
   EXPECT_NE(r.note.find("from standstill"), std::string::npos) << r.note;
+}
+
+TEST(LidarOdometrySequence, AGapIsNotBridgedWithoutTheGyroOverAllOfIt) {
+  // Without the gyro over the whole gap the rotation would be the last step's scaled to the
+  // gap, its noise with it (on a simulated hall a 0.6 degree pitch of one 0.1 s step became
+  // 16 degrees over 3.1 s): no bridge, the standstill guess as before.
+  for (const GapImu mode : {GapImu::None, GapImu::Hole}) {
+    const GapResult r = runGap(2.5, false, 10.0, mode);
+    std::printf("2.5 s gap, %s: %s (%s)\n", mode == GapImu::None ? "no IMU" : "a 0.5 s hole in the IMU",
+                r.valid ? "valid" : "invalid", r.note.c_str());
+    EXPECT_EQ(r.note.find("bridged at the last step's velocity"), std::string::npos) << r.note;
+    if (mode == GapImu::Hole) {
+      EXPECT_NE(r.note.find("not bridged"), std::string::npos) << r.note;
+    }
+  }
+}
+
+TEST(LidarOdometrySequence, ASweepLostAfterAGapRestartsTheLocalMap) {
+  // Displaced 3 m sideways during the gap: no guess knows it, the registrations keep too few
+  // inliers (or move implausibly far). That sweep is no measurement; it restarts the local map
+  // at its guessed pose, and the next sweep is measured against the new map.
+  const GapResult r = runGap(2.5, false, 5.0, GapImu::Full, 3.0);
+  std::printf("2.5 s gap, 3 m sideways: %s%s, next sweep %s (%s)\n", r.valid ? "valid" : "invalid",
+              r.restarted ? ", map restarted" : "", r.next_valid ? "valid" : "invalid", r.note.c_str());
+  EXPECT_FALSE(r.valid) << r.note;
+  EXPECT_TRUE(r.restarted) << r.note;
+  EXPECT_NE(r.note.find("lost after a gap"), std::string::npos) << r.note;
+  EXPECT_TRUE(r.next_valid);
+  // Without the rule (gap_min_inlier_fraction 0 is tested through the options' range only):
+  LidarOdometryOptions o;
+  o.gap_min_inlier_fraction = 1.5;
+  EXPECT_NE(o.validate().find("gap_min_inlier_fraction"), std::string::npos);
 }

@@ -109,23 +109,26 @@ TEST(PipelineLidar, SweepsBecomeBodyFrameOdometry) {
 // IMU received before must already be buffered, or that sweep is mapped without deskew.
 TEST(PipelineLidar, ImuBeforeTheFrontEndIsBufferedForTheFirstSweep) {
   Pipeline p(lidarDeadReckoning());
-  for (int i = 0; i <= 300; ++i) {  // 1.5 s at 200 Hz, no front-end yet
+  // What a default front-end bridges a dropout with (max_bridged_gap + max_time_gap, 11 s).
+  const double keep = l::lidarImuBufferSeconds(l::LidarOdometryOptions());
+  const int n = static_cast<int>(std::lround(200.0 * (keep + 1.5)));
+  for (int i = 0; i <= n; ++i) {  // 1.5 s more than that at 200 Hz, no front-end yet
     ImuSample s;
     s.t = 0.005 * i;
     s.gyro = Vec3(0.0, 0.0, 0.5);
     s.accel = Vec3(0.0, 0.0, 9.81);
     p.addImu(s);
   }
-  // The last second is kept (bounded), not everything and not nothing.
-  EXPECT_GE(p.lidarImuBuffered(), 199u);
-  EXPECT_LE(p.lidarImuBuffered(), 203u);
+  // The last `keep` seconds are kept (bounded), not everything and not nothing.
+  EXPECT_GE(p.lidarImuBuffered(), static_cast<std::size_t>(200.0 * keep) - 1);
+  EXPECT_LE(p.lidarImuBuffered(), static_cast<std::size_t>(200.0 * keep) + 3);
   const std::size_t before = p.lidarImuBuffered();
   sim::ScenarioOptions so =
       sim::loadScenario(std::string(DFS_SOURCE_DIR) + "/scenarios/indoor_hall.yaml");
   ASSERT_EQ(p.setLidarOdometry(std::make_unique<l::LidarOdometry>(simLidarOptions(so.lidar))), "");
   EXPECT_EQ(p.lidarImuBuffered(), before) << "installing the front-end keeps the buffer";
   ImuSample nan;
-  nan.t = 2.0;
+  nan.t = 0.005 * (n + 1);
   nan.gyro = Vec3(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
   p.addImu(nan);
   EXPECT_EQ(p.lidarImuBuffered(), before) << "a non-finite gyro is not buffered";

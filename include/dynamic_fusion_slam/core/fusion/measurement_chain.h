@@ -30,8 +30,9 @@
  *    `slip_restart_ratio` times the step's own along that direction.
  *  - the estimator drops a chain whose own innovation (chained pose against the current
  *    estimate) is more than `consistency_gate` standard deviations off: the front-end's frame
- *    moved (after a LiDAR dropout the first registrations against the old map slipped 0.2 m
- *    each with a 2 cm sigma, so a chain through them was 0.6 m off). restartWith() then
+ *    moved (after a LiDAR dropout, before the front-end bridged gaps (max_bridged_gap in
+ *    lidar_odometry.h), the first registrations against the old map slipped 0.2 m each with
+ *    a 2 cm sigma, so a chain through them was 0.6 m off). restartWith() then
  *    fuses the step alone and starts the chain from it. (This check belongs to the innovation
  *    gate: static fusion, without the gate, takes every chain as it is.) The check leaves out
  *    the innovation's roll and pitch (untiltedMahalanobisSquared): a front-end's frame slips in

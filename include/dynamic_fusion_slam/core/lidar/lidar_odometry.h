@@ -52,6 +52,14 @@ struct LidarOdometryOptions {
   /// a guess metres off slides into a wrong minimum rather than failing) and the plausible
   /// result with the larger inlier share is kept. 0: never bridged.
   double max_bridged_gap = 5.0;
+  /// After a gap (longer than max_time_gap, bridged or not) a registration that fails or keeps
+  /// less than this share of the inlier share before the gap is lost, not a measurement: the
+  /// local map restarts from the sweep at its guessed pose and the next sweep is measured
+  /// against it (map_initialised, like the first sweep). After outdoor_park's 6 s of fog the
+  /// first sweep kept 2-9% inliers against 57% before, and its confident wrong step, and the
+  /// next ones against the mixed map (16-18%), misled the fusion (the recording's ATE 0.032 ->
+  /// 0.096 m once the rotation guess came from the gyro). 0: never.
+  double gap_min_inlier_fraction = 0.5;
   /// With a motion guess (prediction or constant velocity) register at the final gates from
   /// the first iteration (no coarse stage); the coarse-to-fine schedule runs again when that
   /// fails, moves implausibly far, or keeps fewer inliers than fine_start_min_inlier_fraction
@@ -100,6 +108,10 @@ struct LidarResult {
   LidarTiming timing;
 };
 
+/// How much IMU a caller of LidarOdometry with options @p o should buffer [s]:
+/// max_bridged_gap + max_time_gap (a bridged gap needs the gyro over all of it), at least 1 s.
+double lidarImuBufferSeconds(const LidarOdometryOptions& o);
+
 /// LiDAR odometry against a sliding-window local map. Not thread-safe; one instance per sensor.
 class LidarOdometry {
  public:
@@ -125,6 +137,12 @@ class LidarOdometry {
   Pose3 pose() const { return pose_; }               ///< T_odom_lidar at lastSweepEnd()
   double lastSweepEnd() const { return last_t_end_; } ///< [s]
   bool initialised() const { return initialised_; }
+
+  /// The oldest IMU stamp the next sweep can use [s] (max_time_gap before lastSweepEnd(); -inf
+  /// before the first sweep): callers pass the samples from it on, not their whole buffer.
+  double imuNeededFrom() const;
+  /// How much IMU a caller should buffer [s]: lidarImuBufferSeconds(options()).
+  double imuBufferSeconds() const;
 
  private:
   LidarResult invalid(LidarResult r, const std::string& why);

@@ -135,7 +135,9 @@ class Pipeline {
 
   std::unique_ptr<lidar::LidarOdometry> lidar_;
   Pose3 T_base_lidar_ = Pose3::Identity();
-  std::deque<ImuSample> lidar_imu_;  ///< body-frame IMU kept for deskew (about 1 s, always)
+  std::deque<ImuSample> lidar_imu_;  ///< body-frame IMU kept for deskew and gap bridging (always)
+  /// [s] of lidar_imu_ (the LiDAR front-end's lidarImuBufferSeconds(); its defaults' before one is set)
+  double lidar_imu_seconds_ = lidar::lidarImuBufferSeconds(lidar::LidarOdometryOptions());
   long lidar_sweeps_ = 0;
   long lidar_valid_ = 0;
   std::map<std::string, long> lidar_drops_;  ///< reason (text before the first ':') -> count
