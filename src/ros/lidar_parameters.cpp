@@ -82,6 +82,7 @@ void applyLidarConfig(const dynamic_fusion_slam::LidarConfig& c,
   o.reject_frozen = c.reject_frozen;
   o.max_time_gap = c.max_time_gap;
   o.max_bridged_gap = c.max_bridged_gap;
+  o.gap_min_inlier_fraction = c.gap_min_inlier_fraction;
   o.features.half_window = c.half_window;
   o.features.sectors_per_ring = c.sectors_per_ring;
   o.features.max_edges_per_sector = c.max_edges_per_sector;

@@ -80,5 +80,7 @@ TEST(LidarParameters, ReconfigureIsCleanedAndAcceptedByTheCore) {
   EXPECT_EQ(lo.fine_start_with_guess, d.fine_start_with_guess);
   EXPECT_DOUBLE_EQ(LidarConfig::__getDefault__().max_bridged_gap, d.max_bridged_gap);
   EXPECT_DOUBLE_EQ(lo.max_bridged_gap, c.max_bridged_gap);
+  EXPECT_DOUBLE_EQ(LidarConfig::__getDefault__().gap_min_inlier_fraction, d.gap_min_inlier_fraction);
+  EXPECT_DOUBLE_EQ(lo.gap_min_inlier_fraction, c.gap_min_inlier_fraction);
   EXPECT_DOUBLE_EQ(lo.fine_start_min_inlier_fraction, d.fine_start_min_inlier_fraction);
 }
