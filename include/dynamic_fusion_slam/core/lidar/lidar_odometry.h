@@ -44,13 +44,14 @@ struct LidarOdometryOptions {
   double max_correction_rotation_deg = 30.0;  ///< [deg]
   double max_time_gap = 1.0;            ///< [s] longer gap: constant-velocity guess reset to 0
   /// A gap between max_time_gap and this long (the sweeps dropped out) after continuous
-  /// sweeps is bridged at the motion of the last step before it (constant twist, scaled to the
-  /// gap; the gyro's rotation instead when the IMU samples cover the gap). Registered from
-  /// the standstill guess instead, the first sweep after a 3 s dropout at 1 m/s slid into the
-  /// old map's nearest minimum (9 cm for 3 m) and the next ones slipped back 0.2-0.3 m each.
-  /// The sweep is registered from the standstill guess as well (the robot may have stopped;
-  /// a guess metres off slides into a wrong minimum rather than failing) and the plausible
-  /// result with the larger inlier share is kept. 0: never bridged.
+  /// sweeps is bridged at the LiDAR-frame velocity of the last step before it, along the path
+  /// the gyro turned through; only when the IMU samples cover all of the gap (the last step's
+  /// rotation scaled to the gap would scale its noise: 0.6 deg of pitch in 0.1 s became 16 deg
+  /// over 3.1 s). Registered from the standstill guess instead, the first sweep after a 3 s
+  /// dropout at 1 m/s slid into the old map's nearest minimum (9 cm for 3 m) and the next
+  /// ones slipped back 0.2-0.3 m each. The sweep is registered from the standstill guess as
+  /// well (the robot may have stopped; a guess metres off slides into a wrong minimum rather
+  /// than failing) and the plausible result with the larger inlier share is kept. 0: never.
   double max_bridged_gap = 5.0;
   /// After a gap (longer than max_time_gap, bridged or not) a registration that fails or keeps
   /// less than this share of the inlier share before the gap is lost, not a measurement: the
