@@ -84,6 +84,12 @@ double lidarImuBufferSeconds(const LidarOdometryOptions& o) {
 
 double LidarOdometry::imuBufferSeconds() const { return lidarImuBufferSeconds(opt_); }
 
+std::vector<ImuSample> imuSamplesFrom(const std::deque<ImuSample>& buffer, double from) {
+  const auto first = std::lower_bound(buffer.begin(), buffer.end(), from,
+                                      [](const ImuSample& s, double t) { return s.t < t; });
+  return std::vector<ImuSample>(first, buffer.end());
+}
+
 void LidarOdometry::reset() {
   map_.reset();
   map_needs_redeskew_ = false;

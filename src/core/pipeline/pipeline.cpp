@@ -154,10 +154,7 @@ lidar::LidarResult Pipeline::addLidarSweep(const lidar::LidarSweep& sweep) {
     return r;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const double from = lidar_->imuNeededFrom();
-  const std::vector<ImuSample> imu(
-      std::find_if(lidar_imu_.begin(), lidar_imu_.end(), [from](const ImuSample& s) { return s.t >= from; }),
-      lidar_imu_.end());
+  const std::vector<ImuSample> imu = lidar::imuSamplesFrom(lidar_imu_, lidar_->imuNeededFrom());
   lidar::LidarResult r = lidar_->process(sweep, imu.empty() ? nullptr : &imu);
   const double frontend_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -269,10 +269,7 @@ void LidarFrontendNodelet::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg
     lo_options_.want_registered_scan = want_scan;
     lo_->setOptions(lo_options_);
   }
-  const double from = lo_->imuNeededFrom();
-  const std::vector<core::ImuSample> imu(
-      std::find_if(imu_.begin(), imu_.end(), [from](const core::ImuSample& s) { return s.t >= from; }),
-      imu_.end());
+  const std::vector<core::ImuSample> imu = core::lidar::imuSamplesFrom(imu_, lo_->imuNeededFrom());
   const core::lidar::LidarResult r = lo_->process(sweep, imu.empty() ? nullptr : &imu);
   last_ = r;
   if (!r.valid && !r.map_initialised) return drop(dropKey(r.reason), r.reason);

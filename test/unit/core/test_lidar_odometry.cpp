@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <cstdlib>
 #include <limits>
 
@@ -557,4 +558,24 @@ TEST(LidarOdometrySequence, ASweepLostAfterAGapRestartsTheLocalMap) {
   LidarOdometryOptions o;
   o.gap_min_inlier_fraction = 1.5;
   EXPECT_NE(o.validate().find("gap_min_inlier_fraction"), std::string::npos);
+}
+
+TEST(LidarOdometry, ImuSamplesFromTakesTheBufferFromAStampOn) {
+  std::deque<ImuSample> buffer;
+  for (int i = 0; i < 10; ++i) {
+    ImuSample s;
+    s.t = 0.1 * i;
+    buffer.push_back(s);
+  }
+  EXPECT_EQ(imuSamplesFrom(buffer, -std::numeric_limits<double>::infinity()).size(), 10u);
+  const std::vector<ImuSample> tail = imuSamplesFrom(buffer, 0.45);
+  ASSERT_EQ(tail.size(), 5u);
+  EXPECT_DOUBLE_EQ(tail.front().t, 0.5);
+  EXPECT_EQ(imuSamplesFrom(buffer, 0.5).size(), 5u);  // from the stamp on, inclusive
+  EXPECT_TRUE(imuSamplesFrom(buffer, 2.0).empty());
+  // Before the first sweep the odometry needs everything; after it, from max_time_gap before
+  // the last sweep's end.
+  LidarOdometry odo;
+  EXPECT_EQ(odo.imuNeededFrom(), -std::numeric_limits<double>::infinity());
+  EXPECT_DOUBLE_EQ(odo.imuBufferSeconds(), odo.options().max_bridged_gap + odo.options().max_time_gap);
 }

@@ -18,6 +18,7 @@
 #include "dynamic_fusion_slam/core/lidar/registration.h"
 #include "dynamic_fusion_slam/core/types.h"
 
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,10 @@ struct LidarResult {
 /// How much IMU a caller of LidarOdometry with options @p o should buffer [s]:
 /// max_bridged_gap + max_time_gap (a bridged gap needs the gyro over all of it), at least 1 s.
 double lidarImuBufferSeconds(const LidarOdometryOptions& o);
+
+/// The samples of @p buffer (time-ordered) from stamp @p from on: what a caller of
+/// LidarOdometry::process() passes, with @p from = its imuNeededFrom().
+std::vector<ImuSample> imuSamplesFrom(const std::deque<ImuSample>& buffer, double from);
 
 /// LiDAR odometry against a sliding-window local map. Not thread-safe; one instance per sensor.
 class LidarOdometry {
