@@ -171,6 +171,16 @@ bool LidarOdometry::deskewSweep(OrganizedScan* scan, const std::vector<ImuSample
   return done;
 }
 
+void LidarOdometry::mapStarted(LidarResult* r, double stamp, double t_end, const std::string& reason) {
+  last_stamp_ = stamp;
+  last_t_end_ = t_end;
+  have_velocity_ = false;
+  r->map_initialised = true;
+  r->keyframe_added = true;
+  r->reason = reason;
+  r->pose_odom = pose_;
+}
+
 LidarResult LidarOdometry::invalid(LidarResult r, const std::string& why) {
   r.valid = false;
   r.reason = why;
@@ -310,13 +320,7 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
     }
     r.timing.map_ms = msSince(t4);
     initialised_ = true;
-    last_stamp_ = sweep.stamp;
-    last_t_end_ = t_end;
-    have_velocity_ = false;
-    r.map_initialised = true;
-    r.keyframe_added = true;
-    r.reason = "first sweep: local map initialised (no relative measurement yet)";
-    r.pose_odom = pose_;
+    mapStarted(&r, sweep.stamp, t_end, "first sweep: local map initialised (no relative measurement yet)");
     r.timing.total_ms = msSince(t0);
     return r;
   }
@@ -418,14 +422,9 @@ LidarResult LidarOdometry::process(const LidarSweep& sweep, const std::vector<Im
     map_.reset();
     if (!map_.addKeyframe(restart, feats)) return invalid(r, "map restart after a gap refused the features");
     pose_ = restart;
-    last_stamp_ = sweep.stamp;
-    last_t_end_ = t_end;
-    have_velocity_ = false;
     last_inlier_ratio_ = -1.0;
-    r.map_initialised = true;
-    r.keyframe_added = true;
-    r.reason = s.str();
-    r.pose_odom = pose_;
+    mapStarted(&r, sweep.stamp, t_end, s.str());
+    r.map_restarted = true;
     r.timing.total_ms = msSince(t0);
     return r;
   }

@@ -92,7 +92,7 @@ class LidarFrontendNodelet : public nodelet::Nodelet {
   ros::Timer timer_;
 
   long sweeps_ = 0, published_ = 0, valid_ = 0, imu_count_ = 0;
-  long map_restarts_ = 0;  ///< local map restarted after a gap (LiDAR lost, "lost after a gap")
+  long map_restarts_ = 0;  ///< local map restarted after a gap (LidarResult::map_restarted)
   ros::Time last_stamp_;
   core::lidar::LidarResult last_;
   conversions::CloudFields last_fields_;
@@ -276,7 +276,7 @@ void LidarFrontendNodelet::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg
   last_stamp_ = stamp;
   publishClouds(msg->header, r);
   if (!r.valid) {  // first sweep, or lost after a gap: the map exists (again), no motion yet
-    if (r.reason.rfind("lost after a gap", 0) == 0) {
+    if (r.map_restarted) {
       ++map_restarts_;
       NODELET_WARN_THROTTLE(options_.warn_throttle, "lidar: %s", r.reason.c_str());
     }
@@ -324,8 +324,7 @@ void LidarFrontendNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   const core::QualityFigures& q = last_.measurement.quality;
   if (lidar_frame_.empty()) stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "waiting for sweeps / TF");
   else if (last_.valid) stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
-  else if (last_.map_initialised && !last_.reason.empty() && last_.reason.rfind("first sweep", 0) != 0)
-    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, last_.reason);
+  else if (last_.map_restarted) stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, last_.reason);
   else if (last_.map_initialised) stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
   else stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no valid motion: " + last_.reason);
   if (last_.valid && q.degeneracy > 0.5)

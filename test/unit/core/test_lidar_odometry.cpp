@@ -476,6 +476,7 @@ GapResult runGap(double gap, bool stop, double max_bridged_gap, GapImu imu_mode 
     const LidarResult r = odo.process(sw, imu_mode == GapImu::None ? nullptr : &imu);
     const double t_end = t0 + 0.1 * 1799 / 1800;
     if (k == 0) {
+      EXPECT_TRUE(r.map_initialised && !r.map_restarted);
       first_end = truth(t_end);
       continue;
     }
@@ -488,7 +489,7 @@ GapResult runGap(double gap, bool stop, double max_bridged_gap, GapImu imu_mode 
       continue;
     }
     out.valid = r.valid;
-    out.restarted = r.map_initialised;
+    out.restarted = r.map_initialised && r.map_restarted;
     out.note = r.note + (r.valid ? "" : " / " + r.reason);
     const Pose3 e = (first_end.inverse() * truth(t_end)).inverse() * r.pose_odom;
     out.error = e.translation().norm();

@@ -100,6 +100,7 @@ struct LidarResult {
   std::string reason;            ///< why not valid ("" when valid)
   std::string note;              ///< fallbacks used (rings/times recovered, IMU refused, ...)
   bool map_initialised = false;  ///< this (first) sweep created the local map; no measurement
+  bool map_restarted = false;    ///< ... again: lost after a gap (gap_min_inlier_fraction)
   bool keyframe_added = false;
   SensorMeasurement measurement; ///< kind Lidar, relative; valid mirrors `valid`
   Pose3 pose_odom = Pose3::Identity();  ///< T_odom_lidar at t_end (last good pose if invalid)
@@ -152,6 +153,9 @@ class LidarOdometry {
 
  private:
   LidarResult invalid(LidarResult r, const std::string& why);
+  /// A (new) local map starts at this sweep (stamp, t_end) at pose_: the stamps, no velocity,
+  /// and @p r marked map_initialised with @p reason (no measurement).
+  void mapStarted(LidarResult* r, double stamp, double t_end, const std::string& reason);
   /// Deskews @p scan to its end: rotation from @p imu when it covers the sweep (else from
   /// @p motion), translation from @p motion (T_start_end over the sweep; nullptr: none, and
   /// without IMU no deskew). Returns whether it deskewed; @p imu_why: why the IMU was refused.
