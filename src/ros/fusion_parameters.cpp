@@ -29,6 +29,10 @@ std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& 
   pnh.param("chain_max_step", sw.chain.max_step, sw.chain.max_step);
   pnh.param("chain_max_degeneracy", sw.chain.max_degeneracy, sw.chain.max_degeneracy);
   pnh.param("chain_lidar_drift", sw.chain.lidar_drift_translation, sw.chain.lidar_drift_translation);
+  pnh.param("chain_lidar_drift_rotation", sw.chain.lidar_drift_rotation, sw.chain.lidar_drift_rotation);
+  pnh.param("chain_lidar_drift_per_sigma", sw.chain.lidar_drift_per_sigma, sw.chain.lidar_drift_per_sigma);
+  pnh.param("chain_lidar_drift_rotation_per_sigma", sw.chain.lidar_drift_rotation_per_sigma,
+            sw.chain.lidar_drift_rotation_per_sigma);
   pnh.param("chain_visual_drift", sw.chain.visual_drift_translation, sw.chain.visual_drift_translation);
   pnh.param("chain_frames", sw.chain.frames, sw.chain.frames);
   pnh.param("chain_frame_anchor_scale", sw.chain.frame_anchor_scale, sw.chain.frame_anchor_scale);

@@ -72,6 +72,8 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"chain_lidar_drift", &o->chain.lidar_drift_translation},
       {"chain_visual_drift", &o->chain.visual_drift_translation},
       {"chain_lidar_drift_rotation", &o->chain.lidar_drift_rotation},
+      {"chain_lidar_drift_per_sigma", &o->chain.lidar_drift_per_sigma},
+      {"chain_lidar_drift_rotation_per_sigma", &o->chain.lidar_drift_rotation_per_sigma},
       {"chain_visual_drift_rotation", &o->chain.visual_drift_rotation},
       {"chain_slip_restart_ratio", &o->chain.slip_restart_ratio}, {"odometry_node_interval", &o->odometry_node_interval},
       {"odometry_covariance_scale", &o->odometry_covariance_scale},

@@ -36,7 +36,9 @@ struct FusionNodeletOptions {
  * adaptiveFromConfig): imu_gyro_noise_density [rad/s/sqrt(Hz)], imu_accel_noise_density
  * [m/s^2/sqrt(Hz)], imu_gyro_random_walk, imu_accel_random_walk, use_imu, fused_sensors
  * (list of sensor ids, empty: all), chain_span [s], chain_max_step [s], chain_max_degeneracy,
- * chain_lidar_drift and chain_visual_drift [m per m travelled], chain_frames (bool) and
+ * chain_lidar_drift and chain_visual_drift [m per m travelled], chain_lidar_drift_rotation
+ * [rad per m], chain_lidar_drift_per_sigma and chain_lidar_drift_rotation_per_sigma [1/m],
+ * chain_frames (bool) and
  * chain_frame_anchor_scale (measurement_chain.h), init_samples.
  */
 std::string loadFusionOptions(const ros::NodeHandle& pnh, FusionNodeletOptions& out);

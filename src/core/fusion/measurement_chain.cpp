@@ -20,6 +20,8 @@ std::string ChainOptions::validate() const {
   nonneg("stamp_tolerance", stamp_tolerance);
   nonneg("lidar_drift_translation", lidar_drift_translation);
   nonneg("lidar_drift_rotation", lidar_drift_rotation);
+  nonneg("lidar_drift_per_sigma", lidar_drift_per_sigma);
+  nonneg("lidar_drift_rotation_per_sigma", lidar_drift_rotation_per_sigma);
   nonneg("visual_drift_translation", visual_drift_translation);
   nonneg("visual_drift_rotation", visual_drift_rotation);
   nonneg("slip_restart_ratio", slip_restart_ratio);
@@ -53,7 +55,20 @@ void MeasurementChains::restart(Chain* c, double t) const {
   c->slip.setZero();
   c->trusted = true;
   c->anchor_cov.setZero();
+  c->sigma_sum_t = 0.0;
+  c->sigma_sum_r = 0.0;
 }
+
+namespace {
+
+/// Square root of the middle eigenvalue of a 3x3 covariance (0 when not finite).
+double middleSigma(const Mat3& cov) {
+  if (!cov.allFinite()) return 0.0;
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(cov, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(es.eigenvalues()(1), 0.0));
+}
+
+}  // namespace
 
 bool MeasurementChains::slipExceedsStep(const Chain& c, const SensorMeasurement& m) const {
   if (!(options_.slip_restart_ratio > 0.0) || !c.slip.allFinite() || c.slip.isZero(0.0)) return false;
@@ -106,6 +121,8 @@ SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
   }
   c.last = m.t_end;
   c.path += m.pose.translation().norm();
+  c.sigma_sum_t += middleSigma(m.covariance.topLeftCorner<3, 3>());
+  c.sigma_sum_r += middleSigma(m.covariance.bottomRightCorner<3, 3>());
   c.trusted = trusted;
   ++c.links;
   if (c.links == 1) c.anchor_cov = m.covariance;
@@ -114,8 +131,13 @@ SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
   z.pose = c.pose;
   if (c.links > 1) {
     const bool lidar = m.kind == SensorKind::Lidar;
-    const double st = (lidar ? options_.lidar_drift_translation : options_.visual_drift_translation) * c.path;
-    const double sr = (lidar ? options_.lidar_drift_rotation : options_.visual_drift_rotation) * c.path;
+    double rate_t = options_.visual_drift_translation, rate_r = options_.visual_drift_rotation;
+    if (lidar) {  // the fixed part plus the one the registrations' precision sets
+      rate_t = options_.lidar_drift_translation + options_.lidar_drift_per_sigma * c.sigma_sum_t / c.links;
+      rate_r = options_.lidar_drift_rotation + options_.lidar_drift_rotation_per_sigma * c.sigma_sum_r / c.links;
+    }
+    const double st = rate_t * c.path;
+    const double sr = rate_r * c.path;
     z.covariance = (options_.frames ? 1.0 : 2.0) * m.covariance;
     z.covariance.topLeftCorner<3, 3>() += Mat3::Identity() * st * st;
     z.covariance.bottomRightCorner<3, 3>() += Mat3::Identity() * sr * sr;

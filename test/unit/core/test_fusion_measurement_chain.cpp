@@ -44,8 +44,11 @@ TEST(MeasurementChain, ComposesStepsFromTheAnchorWithDriftingCovariance) {
   const Vec3 p(0.1 + 0.1 * std::cos(0.1) + 0.1 * std::cos(0.2), 0.1 * std::sin(0.1) + 0.1 * std::sin(0.2), 0.0);
   EXPECT_NEAR((z.pose.translation() - p).norm(), 0.0, 1e-12);
   EXPECT_NEAR(Eigen::AngleAxisd(z.pose.linear()).angle(), 0.3, 1e-12);
-  // 2x the step plus the drift over 0.3 m of path.
-  const double st = o.lidar_drift_translation * 0.3, sr = o.lidar_drift_rotation * 0.3;
+  // 2x the step plus the drift over 0.3 m of path (the steps' sigma is 0.01 m and rad).
+  const double st = (o.lidar_drift_translation + o.lidar_drift_per_sigma * 0.01) * 0.3;
+  const double sr = (o.lidar_drift_rotation + o.lidar_drift_rotation_per_sigma * 0.01) * 0.3;
+  EXPECT_GT(st, 0.0);
+  EXPECT_GT(sr, 0.0);
   EXPECT_NEAR(z.covariance(0, 0), 2e-4 + st * st, 1e-15);
   EXPECT_NEAR(z.covariance(5, 5), 2e-4 + sr * sr, 1e-15);
   EXPECT_EQ(z.covariance(0, 1), 0.0);
@@ -137,6 +140,8 @@ TEST(MeasurementChain, DegenerateStepsAccumulateTheirVarianceAlongTheDirectionOn
   ChainOptions o;
   o.lidar_drift_translation = 0.0;
   o.lidar_drift_rotation = 0.0;
+  o.lidar_drift_per_sigma = 0.0;
+  o.lidar_drift_rotation_per_sigma = 0.0;
   o.degenerate_min_run = 4;
   MeasurementChains c(o);
   // A corridor along the anchor's x axis; the first step turns the robot by 90 degrees, so
@@ -270,12 +275,14 @@ TEST(MeasurementChain, OnlyRelativeMapBasedMeasurementsAreChained) {
   bad.max_step = 0.0;
   bad.max_degeneracy = 2.0;
   bad.lidar_drift_rotation = NAN;
+  bad.lidar_drift_per_sigma = -0.1;
   bad.frame_anchor_scale = 0.0;
   const std::string why = bad.validate();
   EXPECT_NE(why.find("frame_anchor_scale"), std::string::npos);
   EXPECT_NE(why.find("max_step"), std::string::npos);
   EXPECT_NE(why.find("max_degeneracy"), std::string::npos);
   EXPECT_NE(why.find("lidar_drift_rotation"), std::string::npos);
+  EXPECT_NE(why.find("lidar_drift_per_sigma"), std::string::npos);
   EXPECT_TRUE(ChainOptions().validate().empty());
 }
 
@@ -314,6 +321,8 @@ TEST(MeasurementChain, ConsistencyLeavesTheTiltOut) {
 TEST(MeasurementChain, WithFramesTheAnchorsErrorIsTheFirstLinksAndCountedOnce) {
   ChainOptions o;
   o.frames = true;
+  o.lidar_drift_translation = 0.003;  // a fixed rate only: the steps' sigmas differ here
+  o.lidar_drift_per_sigma = 0.0;
   MeasurementChains c(o);
   EXPECT_EQ(c.anchorCovariance("lidar"), Mat6::Zero()) << "no chain yet";
   SensorMeasurement first = step(0.0, 0.1, 0.1);
@@ -333,4 +342,52 @@ TEST(MeasurementChain, WithFramesTheAnchorsErrorIsTheFirstLinksAndCountedOnce) {
   c.restartWith(lone);
   EXPECT_EQ(c.anchor("lidar"), 0.2);
   EXPECT_EQ(c.anchorCovariance("lidar"), Mat6::Identity() * 5e-4);
+}
+
+TEST(MeasurementChain, LidarDriftFollowsTheRegistrationsPrecision) {
+  ChainOptions o;
+  o.lidar_drift_translation = 0.0;
+  o.lidar_drift_rotation = 0.0;
+  o.lidar_drift_per_sigma = 0.15;
+  o.lidar_drift_rotation_per_sigma = 0.03;
+  // Two chains of ten 1 m steps, registered to 1 cm (a hall) and to 3 cm (a park): three
+  // times the sigma, three times the drift over the same path.
+  const auto chained = [&o](double sigma) {
+    MeasurementChains c(o);
+    SensorMeasurement z;
+    for (int k = 0; k < 10; ++k) {
+      SensorMeasurement m = step(0.1 * k, 0.1 * (k + 1), 1.0);
+      m.covariance = Mat6::Identity() * sigma * sigma;
+      z = c.extend(m, kKnown);
+      c.close("lidar", m.t_end, false);
+    }
+    EXPECT_EQ(c.links("lidar"), 10);
+    return std::make_pair(z.covariance(0, 0) - 2.0 * sigma * sigma, z.covariance(5, 5) - 2.0 * sigma * sigma);
+  };
+  const auto hall = chained(0.01), park = chained(0.03);
+  EXPECT_NEAR(std::sqrt(hall.first), 0.15 * 0.01 * 10.0, 1e-12);
+  EXPECT_NEAR(std::sqrt(hall.second), 0.03 * 0.01 * 10.0, 1e-12);
+  EXPECT_NEAR(std::sqrt(park.first), 3.0 * std::sqrt(hall.first), 1e-12);
+  EXPECT_NEAR(std::sqrt(park.second), 3.0 * std::sqrt(hall.second), 1e-12);
+
+  // The largest eigenvalue (a degenerate direction's, whose slip the chain counts apart) does
+  // not set the drift: a step 1 m uncertain along the corridor and 1 cm across drifts as the
+  // hall's; the fixed rate is added to the part the sigma sets.
+  o.lidar_drift_translation = 0.001;
+  MeasurementChains c(o);
+  SensorMeasurement z;
+  for (int k = 0; k < 10; ++k) {
+    SensorMeasurement m = step(0.1 * k, 0.1 * (k + 1), 1.0);
+    m.covariance = Mat6::Identity() * 1e-4;
+    m.covariance(0, 0) = 1.0;
+    z = c.extend(m, kKnown);
+    c.close("lidar", m.t_end, false);
+  }
+  EXPECT_NEAR(z.covariance(1, 1), 2e-4 + std::pow((0.001 + 0.15 * 0.01) * 10.0, 2), 1e-12);
+  // Stereo chains keep their fixed rate.
+  MeasurementChains v(o);
+  v.extend(step(0.0, 0.1, 1.0, 0.0, SensorKind::Stereo), kKnown);
+  v.close("stereo", 0.1, false);
+  z = v.extend(step(0.1, 0.2, 1.0, 0.0, SensorKind::Stereo), kKnown);
+  EXPECT_NEAR(z.covariance(0, 0), 2e-4 + std::pow(o.visual_drift_translation * 2.0, 2), 1e-15);
 }

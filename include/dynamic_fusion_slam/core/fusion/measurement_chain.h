@@ -49,6 +49,15 @@
  *    the step's alone (the error of its end): the error at the anchor (the first link's
  *    covariance, anchorCovariance()) is the chain frame's, once per chain (ChainFrame in
  *    sliding_window_graph.h).
+ *  - a LiDAR front-end's drift follows how well its registrations fix the pose: each sweep is
+ *    inserted into the local map at its registered pose, so a part of each step's error stays
+ *    in the map and carries on. Its rate [m per m] is lidar_drift_translation plus
+ *    lidar_drift_per_sigma times the mean over the chain's links of the step's position
+ *    standard deviation (the square root of the middle eigenvalue of its 3x3 covariance: the
+ *    largest is a degenerate direction's, accounted for by the slip). The rotation's likewise.
+ *    Indoors (1 cm registrations) the long chains drifted 0.0014 m/m, outdoors (2-3 cm)
+ *    0.003-0.004 m/m: one fixed rate was ten times too pessimistic in the hall, and the
+ *    estimate leant on the IMU's tilt and bias there instead (see lidar_drift_per_sigma).
  */
 #pragma once
 
@@ -86,8 +95,16 @@ struct ChainOptions {
   /// this many times the step's own along that direction (0: never).
   double slip_restart_ratio = 3.0;
   double stamp_tolerance = 2e-3;          ///< a step continues when it starts this close [s]
-  double lidar_drift_translation = 0.003; ///< LiDAR chain drift [m per m travelled]
-  double lidar_drift_rotation = 2e-4;     ///< [rad per m travelled]
+  /// LiDAR chain drift: a fixed part [m per m travelled] plus one that follows the
+  /// registrations' own precision, lidar_drift_per_sigma [1/m] times the mean standard
+  /// deviation of the chain's steps (LidarDrift below; the same for the rotation, with the
+  /// steps' rotation standard deviation).
+  /// Calibrated on the three scenarios' long chains (NEES/dof 0.4-0.6 at 10-30 s, session
+  /// 18); until then a fixed 0.003 m/m and 2e-4 rad/m.
+  double lidar_drift_translation = 0.0;
+  double lidar_drift_rotation = 0.0;      ///< [rad per m travelled]
+  double lidar_drift_per_sigma = 0.15;    ///< [1/m] times the steps' position sigma [m]
+  double lidar_drift_rotation_per_sigma = 0.03;  ///< [1/m] times their rotation sigma [rad]
   double visual_drift_translation = 0.01; ///< stereo / RGB-D chain drift [m per m]
   double visual_drift_rotation = 5e-4;    ///< [rad per m]
   std::string validate() const;           ///< empty when valid
@@ -149,6 +166,8 @@ class MeasurementChains {
     Mat3 slip = Mat3::Zero();  ///< variance accumulated along degenerate directions (anchor frame)
     bool trusted = true;  ///< the last step may be part of a chain
     Mat6 anchor_cov = Mat6::Zero();  ///< the first link's covariance
+    double sigma_sum_t = 0.0;  ///< sum over the links of the step's position sigma [m]
+    double sigma_sum_r = 0.0;  ///< of its rotation sigma [rad]
   };
   void restart(Chain* c, double t) const;
   /// Whether @p c's slip is more than slip_restart_ratio times @p m's own standard deviation
