@@ -39,6 +39,7 @@ inline bool truthAt(const core::Trajectory& gt, double t, core::Pose3* pose) {
 struct ErrorStats {
   int n = 0;
   double et = 0, er = 0, st = 0;  ///< sums of squared translation / rotation errors, trace
+  double sr = 0;                  ///< sum of the rotation block's trace
   std::vector<double> t, ne;      ///< translation error norms, NEES per dimension
 
   void add(const core::SensorMeasurement& m, const core::Pose3& a, const core::Pose3& b) {
@@ -49,6 +50,7 @@ struct ErrorStats {
     er += e.tail<3>().squaredNorm();
     if (core::isValidCovariance(m.covariance)) ne.push_back(e.dot(m.covariance.ldlt().solve(e)) / 6.0);
     st += m.covariance.topLeftCorner<3, 3>().trace();
+    sr += m.covariance.bottomRightCorner<3, 3>().trace();
   }
   double meanNees() const {
     double s = 0.0;
@@ -112,8 +114,9 @@ inline void printChainConsistency(const std::vector<core::RecordedInput>& inputs
     for (int i = 0; i < kBins; ++i) {
       const ErrorStats& x = kv.second[i];
       if (x.n == 0) continue;
-      std::printf(" [%.0f-%.0f s] %d: rms %.4f m stated %.4f NEES/dof %.2f (median %.2f);", edges[i],
-                  std::min(edges[i + 1], options.span), x.n, std::sqrt(x.et / x.n), std::sqrt(x.st / x.n),
+      std::printf(" [%.0f-%.0f s] %d: rms %.4f m stated %.4f, %.2f mrad stated %.2f, NEES/dof %.2f (median %.2f);",
+                  edges[i], std::min(edges[i + 1], options.span), x.n, std::sqrt(x.et / x.n),
+                  std::sqrt(x.st / x.n), 1e3 * std::sqrt(x.er / x.n), 1e3 * std::sqrt(x.sr / x.n),
                   x.meanNees(), dfs_test::quantile(x.ne, 0.5));
     }
     std::printf("\n");
