@@ -25,6 +25,17 @@ SensorMeasurement step(double t0, double t1, double dx, double yaw = 0.0,
 
 const auto kKnown = [](double) { return true; };
 
+/// Default options with the LiDAR drift model set: fixed rates [m/m, rad/m] and the parts per
+/// step sigma [1/m].
+ChainOptions withLidarDrift(double fixed_t, double fixed_r, double per_sigma_t, double per_sigma_r) {
+  ChainOptions o;
+  o.lidar_drift_translation = fixed_t;
+  o.lidar_drift_rotation = fixed_r;
+  o.lidar_drift_per_sigma = per_sigma_t;
+  o.lidar_drift_rotation_per_sigma = per_sigma_r;
+  return o;
+}
+
 }  // namespace
 
 TEST(MeasurementChain, ComposesStepsFromTheAnchorWithDriftingCovariance) {
@@ -137,11 +148,7 @@ TEST(MeasurementChain, GapsLongOrDegenerateStepsSpanAndLostAnchorsRestart) {
 }
 
 TEST(MeasurementChain, DegenerateStepsAccumulateTheirVarianceAlongTheDirectionOnly) {
-  ChainOptions o;
-  o.lidar_drift_translation = 0.0;
-  o.lidar_drift_rotation = 0.0;
-  o.lidar_drift_per_sigma = 0.0;
-  o.lidar_drift_rotation_per_sigma = 0.0;
+  ChainOptions o = withLidarDrift(0.0, 0.0, 0.0, 0.0);
   o.degenerate_min_run = 4;
   MeasurementChains c(o);
   // A corridor along the anchor's x axis; the first step turns the robot by 90 degrees, so
@@ -345,11 +352,7 @@ TEST(MeasurementChain, WithFramesTheAnchorsErrorIsTheFirstLinksAndCountedOnce) {
 }
 
 TEST(MeasurementChain, LidarDriftFollowsTheRegistrationsPrecision) {
-  ChainOptions o;
-  o.lidar_drift_translation = 0.0;
-  o.lidar_drift_rotation = 0.0;
-  o.lidar_drift_per_sigma = 0.15;
-  o.lidar_drift_rotation_per_sigma = 0.03;
+  ChainOptions o = withLidarDrift(0.0, 0.0, 0.15, 0.03);
   // Two chains of ten 1 m steps, registered to 1 cm (a hall) and to 3 cm (a park): three
   // times the sigma, three times the drift over the same path.
   const auto chained = [&o](double sigma) {
