@@ -326,10 +326,8 @@ TEST(MeasurementChain, ConsistencyLeavesTheTiltOut) {
 }
 
 TEST(MeasurementChain, WithFramesTheAnchorsErrorIsTheFirstLinksAndCountedOnce) {
-  ChainOptions o;
+  ChainOptions o = withLidarDrift(0.003, 0.0, 0.0, 0.0);  // fixed: the steps' sigmas differ here
   o.frames = true;
-  o.lidar_drift_translation = 0.003;  // a fixed rate only: the steps' sigmas differ here
-  o.lidar_drift_per_sigma = 0.0;
   MeasurementChains c(o);
   EXPECT_EQ(c.anchorCovariance("lidar"), Mat6::Zero()) << "no chain yet";
   SensorMeasurement first = step(0.0, 0.1, 0.1);

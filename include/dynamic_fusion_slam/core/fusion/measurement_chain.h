@@ -56,8 +56,8 @@
  *    standard deviation (the square root of the middle eigenvalue of its 3x3 covariance: the
  *    largest is a degenerate direction's, accounted for by the slip). The rotation's likewise.
  *    Indoors (1 cm registrations) the long chains drifted 0.0014 m/m, outdoors (2-3 cm)
- *    0.003-0.004 m/m: one fixed rate was ten times too pessimistic in the hall, and the
- *    estimate leant on the IMU's tilt and bias there instead (see lidar_drift_per_sigma).
+ *    0.003-0.004 m/m: the fixed rate before (0.003 m/m) was ten times too pessimistic in the
+ *    hall, and the other sensors pulled the estimate off the LiDAR there.
  */
 #pragma once
 
@@ -95,12 +95,11 @@ struct ChainOptions {
   /// this many times the step's own along that direction (0: never).
   double slip_restart_ratio = 3.0;
   double stamp_tolerance = 2e-3;          ///< a step continues when it starts this close [s]
-  /// LiDAR chain drift: a fixed part [m per m travelled] plus one that follows the
-  /// registrations' own precision, lidar_drift_per_sigma [1/m] times the mean standard
-  /// deviation of the chain's steps (LidarDrift below; the same for the rotation, with the
-  /// steps' rotation standard deviation).
-  /// Calibrated on the three scenarios' long chains (NEES/dof 0.4-0.6 at 10-30 s, session
-  /// 18); until then a fixed 0.003 m/m and 2e-4 rad/m.
+  /// LiDAR chain drift rate: a fixed part [m per m travelled] plus lidar_drift_per_sigma [1/m]
+  /// times the mean standard deviation of the chain's steps (the file comment's last rule; the
+  /// same for the rotation, with the steps' rotation standard deviation). Calibrated on the
+  /// three scenarios' long chains (NEES/dof 0.4-0.6 at 10-30 s, session 18); until then a
+  /// fixed 0.003 m/m and 2e-4 rad/m.
   double lidar_drift_translation = 0.0;
   double lidar_drift_rotation = 0.0;      ///< [rad per m travelled]
   double lidar_drift_per_sigma = 0.15;    ///< [1/m] times the steps' position sigma [m]
