@@ -77,6 +77,7 @@ bool applySetting(const std::string& kv, SlidingWindowOptions* o) {
       {"chain_visual_drift_rotation", &o->chain.visual_drift_rotation},
       {"chain_slip_restart_ratio", &o->chain.slip_restart_ratio}, {"odometry_node_interval", &o->odometry_node_interval},
       {"odometry_covariance_scale", &o->odometry_covariance_scale},
+      {"imu_gyro_noise_density", &o->imu.gyro_noise_density}, {"imu_accel_noise_density", &o->imu.accel_noise_density},
       {"imu_gyro_random_walk", &o->imu.gyro_random_walk}, {"imu_accel_random_walk", &o->imu.accel_random_walk},
       {"alpha", &a.alpha}, {"temporal_prior", &a.temporal_prior},
       {"score_mahalanobis_gain", &a.score_mahalanobis_gain},
