@@ -121,8 +121,10 @@ SensorMeasurement MeasurementChains::extend(const SensorMeasurement& m,
   }
   c.last = m.t_end;
   c.path += m.pose.translation().norm();
-  c.sigma_sum_t += middleSigma(m.covariance.topLeftCorner<3, 3>());
-  c.sigma_sum_r += middleSigma(m.covariance.bottomRightCorner<3, 3>());
+  if (m.kind == SensorKind::Lidar) {  // only the LiDAR drift follows the steps' sigma
+    c.sigma_sum_t += middleSigma(m.covariance.topLeftCorner<3, 3>());
+    c.sigma_sum_r += middleSigma(m.covariance.bottomRightCorner<3, 3>());
+  }
   c.trusted = trusted;
   ++c.links;
   if (c.links == 1) c.anchor_cov = m.covariance;

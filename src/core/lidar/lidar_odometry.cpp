@@ -90,6 +90,13 @@ std::vector<ImuSample> imuSamplesFrom(const std::deque<ImuSample>& buffer, doubl
   return std::vector<ImuSample>(first, buffer.end());
 }
 
+bool appendImuSample(std::deque<ImuSample>* buffer, const ImuSample& s, double keep_seconds) {
+  if (!buffer->empty() && !(s.t > buffer->back().t)) return false;
+  buffer->push_back(s);
+  while (buffer->size() > 2 && buffer->front().t < s.t - keep_seconds) buffer->pop_front();
+  return true;
+}
+
 void LidarOdometry::reset() {
   map_.reset();
   map_needs_redeskew_ = false;

@@ -44,10 +44,8 @@ void Pipeline::record() {
 void Pipeline::addImu(const ImuSample& sample) {
   // Buffered with or without a LiDAR front-end: in bag playback it is installed at the first
   // sweep (once the extrinsic is known), and that sweep needs the IMU before it for deskew.
-  if (sample.gyro.allFinite() && std::isfinite(sample.t) &&
-      (lidar_imu_.empty() || sample.t > lidar_imu_.back().t)) {
-    lidar_imu_.push_back(sample);
-    while (lidar_imu_.size() > 2 && lidar_imu_.front().t < sample.t - lidar_imu_seconds_) lidar_imu_.pop_front();
+  if (sample.gyro.allFinite() && std::isfinite(sample.t)) {
+    lidar::appendImuSample(&lidar_imu_, sample, lidar_imu_seconds_);
   }
   std::string why;
   if (!estimator_->addImu(sample, &why)) {

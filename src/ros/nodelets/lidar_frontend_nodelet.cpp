@@ -207,13 +207,11 @@ void LidarFrontendNodelet::imuCb(const sensor_msgs::Imu::ConstPtr& msg) {
   }
   core::ImuSample s = conversions::fromMsg(*msg);
   if (!std::isfinite(s.t) || !s.gyro.allFinite() || !s.accel.allFinite()) return;
-  if (!imu_.empty() && !(s.t > imu_.back().t)) return;  // out of order: ignored for deskew
   s.gyro = it->second * s.gyro;
   s.accel = it->second * s.accel;
-  imu_.push_back(s);
+  // Out of order: ignored for deskew.
+  if (!core::lidar::appendImuSample(&imu_, s, std::max(options_.imu_buffer, lo_->imuBufferSeconds()))) return;
   ++imu_count_;
-  const double keep = std::max(options_.imu_buffer, lo_->imuBufferSeconds());
-  while (imu_.size() > 2 && imu_.front().t < s.t - keep) imu_.pop_front();
 }
 
 void LidarFrontendNodelet::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg) {

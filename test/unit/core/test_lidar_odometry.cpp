@@ -580,3 +580,27 @@ TEST(LidarOdometry, ImuSamplesFromTakesTheBufferFromAStampOn) {
   EXPECT_EQ(odo.imuNeededFrom(), -std::numeric_limits<double>::infinity());
   EXPECT_DOUBLE_EQ(odo.imuBufferSeconds(), odo.options().max_bridged_gap + odo.options().max_time_gap);
 }
+
+TEST(LidarOdometry, AppendImuSampleKeepsNewerSamplesOverItsSpan) {
+  std::deque<ImuSample> buffer;
+  ImuSample s;
+  for (int i = 0; i < 30; ++i) {  // stamps 0, 0.125, ..., 3.625 (exact in binary)
+    s.t = 0.125 * i;
+    EXPECT_TRUE(appendImuSample(&buffer, s, 1.0));
+  }
+  // 3.625 s is the newest: 2.625 s and later stay (1 s), the older ones are gone.
+  ASSERT_EQ(buffer.size(), 9u);
+  EXPECT_EQ(buffer.front().t, 2.625);
+  // Duplicate and out-of-order stamps change nothing.
+  s.t = 3.625;
+  EXPECT_FALSE(appendImuSample(&buffer, s, 1.0));
+  s.t = 3.0;
+  EXPECT_FALSE(appendImuSample(&buffer, s, 1.0));
+  EXPECT_EQ(buffer.size(), 9u);
+  EXPECT_EQ(buffer.back().t, 3.625);
+  // After a long hole two samples stay, whatever their age.
+  s.t = 10.0;
+  EXPECT_TRUE(appendImuSample(&buffer, s, 1.0));
+  ASSERT_EQ(buffer.size(), 2u);
+  EXPECT_EQ(buffer.front().t, 3.625);
+}

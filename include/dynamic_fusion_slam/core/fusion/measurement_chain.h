@@ -165,7 +165,7 @@ class MeasurementChains {
     Mat3 slip = Mat3::Zero();  ///< variance accumulated along degenerate directions (anchor frame)
     bool trusted = true;  ///< the last step may be part of a chain
     Mat6 anchor_cov = Mat6::Zero();  ///< the first link's covariance
-    double sigma_sum_t = 0.0;  ///< sum over the links of the step's position sigma [m]
+    double sigma_sum_t = 0.0;  ///< sum over the (LiDAR) links of the step's position sigma [m]
     double sigma_sum_r = 0.0;  ///< of its rotation sigma [rad]
   };
   void restart(Chain* c, double t) const;

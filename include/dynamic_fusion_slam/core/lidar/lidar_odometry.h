@@ -119,6 +119,11 @@ double lidarImuBufferSeconds(const LidarOdometryOptions& o);
 /// LidarOdometry::process() passes, with @p from = its imuNeededFrom().
 std::vector<ImuSample> imuSamplesFrom(const std::deque<ImuSample>& buffer, double from);
 
+/// Appends @p s to @p buffer when it is newer than the last sample (false, and nothing
+/// changes, otherwise), then drops the samples older than @p keep_seconds before it (two at
+/// least stay): the IMU buffer callers of LidarOdometry keep (lidarImuBufferSeconds()).
+bool appendImuSample(std::deque<ImuSample>* buffer, const ImuSample& s, double keep_seconds);
+
 /// LiDAR odometry against a sliding-window local map. Not thread-safe; one instance per sensor.
 class LidarOdometry {
  public:
