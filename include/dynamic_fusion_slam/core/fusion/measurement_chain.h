@@ -97,13 +97,18 @@ struct ChainOptions {
   double stamp_tolerance = 2e-3;          ///< a step continues when it starts this close [s]
   /// LiDAR chain drift rate: a fixed part [m per m travelled] plus lidar_drift_per_sigma [1/m]
   /// times the mean standard deviation of the chain's steps (the file comment's last rule; the
-  /// same for the rotation, with the steps' rotation standard deviation). Calibrated on the
-  /// three scenarios' long chains (NEES/dof 0.4-0.6 at 10-30 s, session 18); until then a
+  /// same for the rotation, with the steps' rotation standard deviation). Most of a long
+  /// chain's error is common to every chain from its anchor (a rotation of the anchor's frame,
+  /// 2-5 mrad in every age bucket, not growing with age), which no per-factor covariance can
+  /// express: stating all of it (0.15 and 0.03, NEES/dof 0.4-0.6 at 10-30 s, session 18) made
+  /// each factor weak and let the IMU and the wheels bend the trajectory's shape. 0.06 and 0.012
+  /// keep part of it (NEES/dof 0.8-6 at 10-30 s; the estimate's own covariance as consistent as
+  /// before): ATE indoors and outdoors 5-15% lower (README, session 19). Until session 18 a
   /// fixed 0.003 m/m and 2e-4 rad/m.
   double lidar_drift_translation = 0.0;
   double lidar_drift_rotation = 0.0;      ///< [rad per m travelled]
-  double lidar_drift_per_sigma = 0.15;    ///< [1/m] times the steps' position sigma [m]
-  double lidar_drift_rotation_per_sigma = 0.03;  ///< [1/m] times their rotation sigma [rad]
+  double lidar_drift_per_sigma = 0.06;    ///< [1/m] times the steps' position sigma [m]
+  double lidar_drift_rotation_per_sigma = 0.012;  ///< [1/m] times their rotation sigma [rad]
   double visual_drift_translation = 0.01; ///< stereo / RGB-D chain drift [m per m]
   double visual_drift_rotation = 5e-4;    ///< [rad per m]
   std::string validate() const;           ///< empty when valid
