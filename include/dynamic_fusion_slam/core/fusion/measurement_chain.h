@@ -98,8 +98,8 @@ struct ChainOptions {
   /// LiDAR chain drift rate: a fixed part [m per m travelled] plus lidar_drift_per_sigma [1/m]
   /// times the mean standard deviation of the chain's steps (the file comment's last rule; the
   /// same for the rotation, with the steps' rotation standard deviation). Most of a long
-  /// chain's error is common to every chain from its anchor (a rotation of the anchor's frame,
-  /// 2-5 mrad in every age bucket, not growing with age), which no per-factor covariance can
+  /// chain's error is common to every chain from its anchor (it does not grow with the chain's
+  /// age: 2-5 mrad of rotation in every age bucket), which no per-factor covariance can
   /// express: stating all of it (0.15 and 0.03, NEES/dof 0.4-0.6 at 10-30 s, session 18) made
   /// each factor weak and let the IMU and the wheels bend the trajectory's shape. 0.06 and 0.012
   /// keep part of it (NEES/dof 0.8-6 at 10-30 s; the estimate's own covariance as consistent as
