@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <set>
 #include <string>
 #include <vector>
 
